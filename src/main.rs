@@ -1,0 +1,350 @@
+//! The `viewplan` command: parses arguments, calls the library, prints.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, Parser, Subcommand};
+use serde::Serialize;
+
+use viewplan::geometry::{pose_from_rows, pose_to_rows, Pose, RowMajor4};
+use viewplan::sensor::Sensor;
+use viewplan::surface::{MeshInput, MeshOptions, Surface, Units, UpAxis};
+use viewplan::visibility::{sphere_poses, InspectableSet, Occluder, OccluderShape, TriangleBvh, Visibility};
+
+#[derive(Parser)]
+#[command(
+    name = "viewplan",
+    version,
+    about = "Plans reachable, collision-free sensor poses that cover a part for visual inspection"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Coverage of a part from given camera poses (visibility predicate, DESIGN.md §3).
+    Coverage(CoverageArgs),
+    /// Benchmarks, printed as tables.
+    #[command(subcommand)]
+    Bench(BenchCommand),
+    /// Writes a built-in example part as a mesh file (.stl or .ply), in millimetres.
+    Example {
+        /// parallelepiped, gear, hirth or bracket.
+        name: String,
+        /// Output file; the extension chooses the format.
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+#[derive(Subcommand)]
+enum BenchCommand {
+    /// Times the visibility matrix on the rabbit (or a built-in dense mesh) × 50, 200, 1000 poses.
+    Visibility {
+        /// Pose counts to time.
+        #[arg(long, value_delimiter = ',', default_value = "50,200,1000")]
+        poses: Vec<usize>,
+        /// Thread counts to time.
+        #[arg(long, value_delimiter = ',', default_value = "1,2")]
+        threads: Vec<usize>,
+        /// Repeats per timing (the best is kept).
+        #[arg(long, default_value_t = 3)]
+        repeats: usize,
+    },
+}
+
+/// Where the part comes from and how to read it.
+#[derive(Args, Clone)]
+struct MeshArgs {
+    /// Mesh file: STL (ASCII or binary), OBJ or PLY (ASCII or binary).
+    #[arg(required_unless_present = "example", conflicts_with = "example")]
+    mesh: Option<PathBuf>,
+    /// A built-in example part instead of a file: parallelepiped, gear, hirth, bracket.
+    #[arg(long)]
+    example: Option<String>,
+    /// What one unit of the file is: mm, m or in.
+    #[arg(long, default_value = "mm")]
+    units: Units,
+    /// The file's axis that points up on the fixture: +x, -x, +y, -y, +z, -z.
+    #[arg(long, default_value = "+z", allow_hyphen_values = true)]
+    up: UpAxis,
+    /// Scale applied after the unit conversion.
+    #[arg(long, default_value_t = 1.0)]
+    scale: f64,
+}
+
+impl MeshArgs {
+    fn load(&self) -> Result<Surface> {
+        let input = match (&self.mesh, &self.example) {
+            (Some(p), _) => MeshInput::File(p.clone()),
+            (None, Some(n)) => MeshInput::Example(n.clone()),
+            (None, None) => bail!("give a mesh file or --example NAME"),
+        };
+        let s = Surface::load(
+            &input,
+            &MeshOptions {
+                units: self.units,
+                up: self.up,
+                scale: self.scale,
+            },
+        )?;
+        if s.degenerate_dropped > 0 {
+            eprintln!(
+                "warning: {}: dropped {} degenerate (zero-area) faces",
+                s.source.path, s.degenerate_dropped
+            );
+        }
+        Ok(s)
+    }
+}
+
+#[derive(Args)]
+struct CoverageArgs {
+    #[command(flatten)]
+    mesh: MeshArgs,
+    /// Sensor file (TOML) overriding the default Zivid One+ S model.
+    #[arg(long)]
+    sensor: Option<PathBuf>,
+    /// JSON list of 4×4 row-major camera_in_object matrices (metres), or of objects with a
+    /// `camera_in_object` key.
+    #[arg(long, conflicts_with = "sphere")]
+    poses: Option<PathBuf>,
+    /// N poses spread evenly on a sphere about the part's bounding-box centre, aimed at it.
+    #[arg(long, required_unless_present = "poses")]
+    sphere: Option<usize>,
+    /// Sphere radius in metres (default: the middle of the depth of field).
+    #[arg(long)]
+    distance: Option<f64>,
+    /// Extra occluder meshes, in the same units and frame as the part.
+    #[arg(long)]
+    occluder: Vec<PathBuf>,
+    /// Write the result as JSON here (atomically).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+#[derive(Serialize)]
+struct CoverageOut {
+    mesh: MeshOut,
+    sensor: Sensor,
+    poses: Vec<PoseOut>,
+    coverage: viewplan::visibility::Coverage,
+    face_hits: Vec<u32>,
+}
+
+#[derive(Serialize)]
+struct MeshOut {
+    path: String,
+    units: Units,
+    up: UpAxis,
+    scale: f64,
+    sha256: String,
+    faces: usize,
+    inspectable: usize,
+    degenerate_dropped: usize,
+}
+
+impl MeshOut {
+    fn of(s: &Surface) -> Self {
+        MeshOut {
+            path: s.source.path.clone(),
+            units: s.source.units,
+            up: s.source.up,
+            scale: s.source.scale,
+            sha256: s.source.sha256.clone(),
+            faces: s.face_count(),
+            inspectable: s.inspectable_count(),
+            degenerate_dropped: s.degenerate_dropped,
+        }
+    }
+}
+
+#[derive(Serialize)]
+struct PoseOut {
+    camera_in_object: RowMajor4,
+    faces_visible: usize,
+}
+
+fn load_sensor(path: &Option<PathBuf>) -> Result<Sensor> {
+    match path {
+        Some(p) => Sensor::from_toml_file(p),
+        None => Ok(Sensor::default()),
+    }
+}
+
+fn read_poses(path: &std::path::Path) -> Result<Vec<Pose>> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("{}: cannot read the poses file", path.display()))?;
+    let value: serde_json::Value =
+        serde_json::from_str(&text).with_context(|| format!("{}: not valid JSON", path.display()))?;
+    let list = match &value {
+        serde_json::Value::Array(a) => a.clone(),
+        serde_json::Value::Object(o) => match o.get("poses") {
+            Some(serde_json::Value::Array(a)) => a.clone(),
+            _ => bail!(
+                "{}: expected a JSON list of poses or an object with a `poses` list",
+                path.display()
+            ),
+        },
+        _ => bail!("{}: expected a JSON list of poses", path.display()),
+    };
+    list.iter()
+        .enumerate()
+        .map(|(k, item)| {
+            let m = item.get("camera_in_object").unwrap_or(item);
+            let rows: RowMajor4 = serde_json::from_value(m.clone()).with_context(|| {
+                format!(
+                    "{}: pose {k} is not a 4×4 row-major matrix of numbers",
+                    path.display()
+                )
+            })?;
+            pose_from_rows(&rows).map_err(|e| anyhow::anyhow!("{}: pose {k}: {e}", path.display()))
+        })
+        .collect()
+}
+
+fn coverage(args: &CoverageArgs) -> Result<()> {
+    let surface = args.mesh.load()?;
+    let sensor = load_sensor(&args.sensor)?;
+    let poses = match (&args.poses, args.sphere) {
+        (Some(p), _) => read_poses(p)?,
+        (None, Some(n)) => {
+            if n == 0 {
+                bail!("--sphere needs at least one pose");
+            }
+            let d = args.distance.unwrap_or_else(|| sensor.standoff());
+            if !(d.is_finite() && d > 0.0) {
+                bail!("--distance must be a positive number of metres, got {d}");
+            }
+            sphere_poses(surface.bbox_center(), d, n)
+        }
+        (None, None) => bail!("give --poses FILE or --sphere N"),
+    };
+    let mut occluders = Vec::new();
+    for p in &args.occluder {
+        let o = Surface::load(
+            &MeshInput::File(p.clone()),
+            &MeshOptions {
+                units: args.mesh.units,
+                up: args.mesh.up,
+                scale: args.mesh.scale,
+            },
+        )?;
+        let corners: Vec<_> = (0..o.face_count()).map(|i| o.triangle(i)).collect();
+        occluders.push(Occluder::new(
+            std::sync::Arc::new(OccluderShape::Mesh(TriangleBvh::new(&corners))),
+            Pose::identity(),
+        ));
+    }
+    let vis = Visibility::new(&surface, &sensor);
+    let start = std::time::Instant::now();
+    let matrix = vis.matrix(&poses, &occluders);
+    let elapsed = start.elapsed();
+    let set = InspectableSet::of(&surface);
+    let cov = set.coverage(&matrix.union_all());
+    println!(
+        "{}: {} faces ({} inspectable), {} poses, visibility in {:.3} s",
+        surface.source.path,
+        surface.face_count(),
+        set.count,
+        poses.len(),
+        elapsed.as_secs_f64()
+    );
+    println!(
+        "coverage by count: {:.2} % ({} of {} inspectable faces)",
+        100.0 * cov.count,
+        cov.faces,
+        set.count
+    );
+    println!("coverage by area:  {:.2} %", 100.0 * cov.area);
+    if let Some(out) = &args.out {
+        let doc = CoverageOut {
+            mesh: MeshOut::of(&surface),
+            sensor,
+            poses: poses
+                .iter()
+                .enumerate()
+                .map(|(j, p)| PoseOut {
+                    camera_in_object: pose_to_rows(p),
+                    faces_visible: matrix.column(j).count(),
+                })
+                .collect(),
+            coverage: cov,
+            face_hits: matrix.face_hits(),
+        };
+        viewplan::io::write_json_atomic(out, &doc)?;
+        println!("wrote {}", out.display());
+    }
+    Ok(())
+}
+
+fn bench(cmd: &BenchCommand) -> Result<()> {
+    match cmd {
+        BenchCommand::Visibility {
+            poses,
+            threads,
+            repeats,
+        } => {
+            let surface = viewplan::bench::rabbit_or_blob()?;
+            let r = viewplan::bench::visibility(&surface, &Sensor::default(), poses, threads, *repeats);
+            println!(
+                "visibility matrix: {} ({} faces), BVH built in {:.3} s",
+                r.mesh, r.faces, r.bvh_build_seconds
+            );
+            println!(
+                "{:>6} {:>8} {:>10} {:>16} {:>14}",
+                "poses", "threads", "seconds", "pairs/s", "visible pairs"
+            );
+            for row in &r.rows {
+                println!(
+                    "{:>6} {:>8} {:>10.4} {:>16.3e} {:>14}",
+                    row.poses, row.threads, row.seconds, row.face_pose_pairs_per_second, row.visible_pairs
+                );
+            }
+            if let Some(m) = r.peak_memory_bytes {
+                println!("peak memory: {:.1} MiB", m as f64 / (1024.0 * 1024.0));
+            }
+            Ok(())
+        }
+    }
+}
+
+fn export_example(name: &str, out: &std::path::Path) -> Result<()> {
+    let raw = viewplan::parts::example(name).with_context(|| {
+        format!(
+            "unknown example `{name}`: built-in examples are {}",
+            viewplan::parts::EXAMPLES.join(", ")
+        )
+    })?;
+    let bytes = match out.extension().and_then(|e| e.to_str()) {
+        Some("stl") => viewplan::parts::to_binary_stl(&raw),
+        Some("ply") => viewplan::parts::to_binary_ply(&raw),
+        _ => bail!("{}: use a .stl or .ply file name", out.display()),
+    };
+    viewplan::io::write_atomic(out, &bytes)?;
+    println!(
+        "wrote {} ({} triangles, millimetres, +z up)",
+        out.display(),
+        raw.triangles.len()
+    );
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Coverage(a) => coverage(a),
+        Command::Bench(b) => bench(b),
+        Command::Example { name, out } => export_example(name, out),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
