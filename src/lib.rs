@@ -15,8 +15,11 @@
 //! viewing direction, `y` the up vector, `x = y × z`. See [`geometry`].
 
 pub mod bench;
+pub mod cell;
+pub mod collision;
 pub mod geometry;
 pub mod io;
+pub mod kinematics;
 pub mod parts;
 pub mod sensor;
 pub mod surface;
