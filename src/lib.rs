@@ -15,12 +15,15 @@
 //! viewing direction, `y` the up vector, `x = y × z`. See [`geometry`].
 
 pub mod bench;
+pub mod candidates;
 pub mod cell;
 pub mod collision;
+pub mod feasibility;
 pub mod geometry;
 pub mod io;
 pub mod kinematics;
 pub mod parts;
+pub mod plan;
 pub mod sensor;
 pub mod surface;
 pub mod visibility;

@@ -7,6 +7,8 @@ use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand};
 use serde::Serialize;
 
+use viewplan::cell::Cell;
+use viewplan::feasibility::Reason;
 use viewplan::geometry::{pose_from_rows, pose_to_rows, Pose, RowMajor4};
 use viewplan::sensor::Sensor;
 use viewplan::surface::{MeshInput, MeshOptions, Surface, Units, UpAxis};
@@ -27,6 +29,11 @@ struct Cli {
 enum Command {
     /// Coverage of a part from given camera poses (visibility predicate, DESIGN.md §3).
     Coverage(CoverageArgs),
+    /// Candidate inspection poses and which of them the robot can reach (Φ / Υ).
+    Candidates(CandidatesArgs),
+    /// Shows or checks a cell (robot, mounts, bodies).
+    #[command(subcommand)]
+    Cell(CellCommand),
     /// Benchmarks, printed as tables.
     #[command(subcommand)]
     Bench(BenchCommand),
@@ -38,6 +45,64 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+}
+
+#[derive(Subcommand)]
+enum CellCommand {
+    /// Prints the resolved cell (the built-in default stage without FILE).
+    Show { file: Option<PathBuf> },
+    /// Validates a cell file and says what to fix.
+    Check { file: PathBuf },
+}
+
+/// The cell, the number of candidates and the seed.
+#[derive(Args, Clone)]
+struct PlanningArgs {
+    /// Cell file (TOML); without it the built-in default stage of the paper is used.
+    #[arg(long)]
+    cell: Option<PathBuf>,
+    /// Sensor file (TOML) overriding the default Zivid One+ S model.
+    #[arg(long)]
+    sensor: Option<PathBuf>,
+    /// Number of candidate inspection poses (IPCs).
+    #[arg(long, default_value_t = 50)]
+    ipcs: usize,
+    /// Seed of every random step; the same inputs and seed give the same result.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Standoff in metres (default: the middle of the depth of field).
+    #[arg(long)]
+    standoff: Option<f64>,
+}
+
+impl PlanningArgs {
+    fn inputs(&self, mesh: &MeshArgs) -> Result<viewplan::plan::PlanInputs> {
+        let surface = mesh.load()?;
+        let sensor = load_sensor(&self.sensor)?;
+        let cell = match &self.cell {
+            Some(p) => Cell::from_toml_file(p)?,
+            None => Cell::default_stage(),
+        };
+        Ok(viewplan::plan::PlanInputs {
+            surface,
+            sensor,
+            cell,
+            ipcs: self.ipcs,
+            seed: self.seed,
+            standoff: self.standoff,
+        })
+    }
+}
+
+#[derive(Args)]
+struct CandidatesArgs {
+    #[command(flatten)]
+    mesh: MeshArgs,
+    #[command(flatten)]
+    planning: PlanningArgs,
+    /// Write candidates, IK solutions and feasibility as JSON here (atomically).
+    #[arg(long)]
+    out: Option<PathBuf>,
 }
 
 #[derive(Subcommand)]
@@ -333,11 +398,84 @@ fn export_example(name: &str, out: &std::path::Path) -> Result<()> {
     Ok(())
 }
 
+fn candidates(args: &CandidatesArgs) -> Result<()> {
+    let inputs = args.planning.inputs(&args.mesh)?;
+    let stage = viewplan::plan::candidates_and_feasibility(inputs)?;
+    let set = &stage.set;
+    let ws = &stage.workspace;
+    println!(
+        "{}: {} faces ({} inspectable); cell `{}` ({:?}); seed {}",
+        ws.surface.source.path,
+        ws.surface.face_count(),
+        ws.inspectable.count,
+        ws.model.cell.name,
+        ws.model.cell.setup,
+        stage.seed
+    );
+    println!("#IPCs: {}", stage.candidates.len());
+    println!("|Φ| feasible:   {}", set.feasible.len());
+    println!("|Υ| unfeasible: {}", set.unfeasible.len());
+    for r in Reason::ALL {
+        println!("    {:<20} {}", r.name(), set.count(r));
+    }
+    let cov = stage.feasible_coverage();
+    println!(
+        "coverage of Φ alone: {:.2} % by count ({} of {} faces), {:.2} % by area",
+        100.0 * cov.count,
+        cov.faces,
+        ws.inspectable.count,
+        100.0 * cov.area
+    );
+    println!(
+        "time: setup {:.2} s, candidates {:.2} s, feasibility {:.2} s",
+        stage.times.setup, stage.times.candidates, stage.times.feasibility
+    );
+    if let Some(out) = &args.out {
+        viewplan::io::write_json_atomic(out, &stage.report())?;
+        println!("wrote {}", out.display());
+    }
+    Ok(())
+}
+
+fn cell(cmd: &CellCommand) -> Result<()> {
+    match cmd {
+        CellCommand::Show { file } => {
+            let c = match file {
+                Some(p) => Cell::from_toml_file(p)?,
+                None => Cell::default_stage(),
+            };
+            print!("{}", c.describe());
+            Ok(())
+        }
+        CellCommand::Check { file } => {
+            let c = Cell::from_toml_file(file)?;
+            // Build the collision model too (meshes load, hulls build) with a stand-in part.
+            let probe = Surface::load(
+                &MeshInput::Example("parallelepiped".into()),
+                &MeshOptions::default(),
+            )?;
+            let model = viewplan::cell::CellModel::new(c, &probe)?;
+            if let Some((a, b)) = model.collision(&model.cell.home) {
+                println!("warning: at home, `{a}` and `{b}` are closer than the clearance; allow the pair or move home");
+            }
+            println!(
+                "{}: ok ({} joints, tip `{}`)",
+                file.display(),
+                model.chain().dof(),
+                model.chain().robot.links[model.chain().tip].name
+            );
+            Ok(())
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Coverage(a) => coverage(a),
         Command::Bench(b) => bench(b),
+        Command::Candidates(a) => candidates(a),
+        Command::Cell(c) => cell(c),
         Command::Example { name, out } => export_example(name, out),
     };
     match result {
