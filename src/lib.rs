@@ -14,6 +14,7 @@
 //! Conventions (DESIGN.md §2): SI units, `H_A_B` is frame B in frame A, camera `z` is the
 //! viewing direction, `y` the up vector, `x = y × z`. See [`geometry`].
 
+pub mod bayesopt;
 pub mod bench;
 pub mod candidates;
 pub mod cell;
@@ -24,6 +25,7 @@ pub mod io;
 pub mod kinematics;
 pub mod parts;
 pub mod plan;
+pub mod refine;
 pub mod sensor;
 pub mod surface;
 pub mod visibility;

@@ -10,6 +10,7 @@ use serde::Serialize;
 use viewplan::cell::Cell;
 use viewplan::feasibility::Reason;
 use viewplan::geometry::{pose_from_rows, pose_to_rows, Pose, RowMajor4};
+use viewplan::refine::{Method, ObjectiveWeights, RefineOptions};
 use viewplan::sensor::Sensor;
 use viewplan::surface::{MeshInput, MeshOptions, Surface, Units, UpAxis};
 use viewplan::visibility::{sphere_poses, InspectableSet, Occluder, OccluderShape, TriangleBvh, Visibility};
@@ -31,6 +32,8 @@ enum Command {
     Coverage(CoverageArgs),
     /// Candidate inspection poses and which of them the robot can reach (Φ / Υ).
     Candidates(CandidatesArgs),
+    /// Refines the unfeasible candidates: box constraints, workspace sampling or BO.
+    Refine(RefineArgs),
     /// Shows or checks a cell (robot, mounts, bodies).
     #[command(subcommand)]
     Cell(CellCommand),
@@ -105,8 +108,86 @@ struct CandidatesArgs {
     out: Option<PathBuf>,
 }
 
+/// Refinement options (DESIGN.md §6).
+#[derive(Args, Clone)]
+struct RefineMethodArgs {
+    /// bc (box constraints), ws (workspace sampling) or bo (Bayesian optimisation).
+    #[arg(long, value_enum, default_value_t = Method::Bo)]
+    method: Method,
+    /// BO: weight a of F3 (new coverage) in F = a·F3 + b·F2 + 1/(F1 + ε).
+    #[arg(long, default_value_t = 1.0)]
+    weight_a: f64,
+    /// BO: weight b of F2 (own coverage).
+    #[arg(long, default_value_t = 1.0)]
+    weight_b: f64,
+    /// BO: ε in 1/(F1 + ε).
+    #[arg(long, default_value_t = 1.0)]
+    epsilon: f64,
+    /// BO: EI iterations per pose (after the BC point and 5 random points).
+    #[arg(long, default_value_t = 60)]
+    bo_iterations: usize,
+    /// WS: number of configurations (default: as many as IPCs).
+    #[arg(long)]
+    ws_count: Option<usize>,
+}
+
+impl RefineMethodArgs {
+    fn options(&self, seed: u64) -> Result<RefineOptions> {
+        for (name, v) in [
+            ("--weight-a", self.weight_a),
+            ("--weight-b", self.weight_b),
+            ("--epsilon", self.epsilon),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                bail!("{name} must be a finite number ≥ 0, got {v}");
+            }
+        }
+        if self.epsilon <= 0.0 {
+            bail!("--epsilon must be positive (it keeps 1/(F1 + ε) finite)");
+        }
+        Ok(RefineOptions {
+            method: self.method,
+            weights: ObjectiveWeights {
+                a: self.weight_a,
+                b: self.weight_b,
+                epsilon: self.epsilon,
+            },
+            bo: viewplan::bayesopt::BoOptions {
+                iterations: self.bo_iterations,
+                ..Default::default()
+            },
+            ws_count: self.ws_count,
+            seed,
+        })
+    }
+}
+
+#[derive(Args)]
+struct RefineArgs {
+    #[command(flatten)]
+    mesh: MeshArgs,
+    #[command(flatten)]
+    planning: PlanningArgs,
+    #[command(flatten)]
+    refine: RefineMethodArgs,
+    /// Write the refined configurations with their camera_in_object poses as JSON (atomically).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
 #[derive(Subcommand)]
 enum BenchCommand {
+    /// Times BO refinement on the rabbit (or a built-in part): per refined pose, per objective
+    /// evaluation, and the optimiser's own overhead.
+    Refine {
+        #[arg(long, default_value_t = 50)]
+        ipcs: usize,
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// BO iterations per pose.
+        #[arg(long, default_value_t = 60)]
+        iterations: usize,
+    },
     /// Times the visibility matrix on the rabbit (or a built-in dense mesh) × 50, 200, 1000 poses.
     Visibility {
         /// Pose counts to time.
@@ -348,6 +429,74 @@ fn coverage(args: &CoverageArgs) -> Result<()> {
 
 fn bench(cmd: &BenchCommand) -> Result<()> {
     match cmd {
+        BenchCommand::Refine {
+            ipcs,
+            seed,
+            iterations,
+        } => {
+            let surface = match viewplan::bench::shared_path("meshes/classic/stanford_bunny.obj") {
+                Some(p) => Surface::load_file(
+                    &p,
+                    &MeshOptions {
+                        units: Units::M,
+                        up: UpAxis::PosY,
+                        scale: 1.0,
+                    },
+                )?,
+                None => {
+                    eprintln!("../shared is absent: timing the built-in gear instead of the rabbit");
+                    Surface::load(&MeshInput::Example("gear".into()), &MeshOptions::default())?
+                }
+            };
+            let inputs = viewplan::plan::PlanInputs {
+                surface,
+                sensor: Sensor::default(),
+                cell: Cell::default_stage(),
+                ipcs: *ipcs,
+                seed: *seed,
+                standoff: None,
+            };
+            let stage = viewplan::plan::candidates_and_feasibility(inputs)?;
+            let opts = RefineOptions {
+                method: Method::Bo,
+                bo: viewplan::bayesopt::BoOptions {
+                    iterations: *iterations,
+                    ..Default::default()
+                },
+                seed: *seed,
+                ..Default::default()
+            };
+            let r = viewplan::refine::refine(&stage, &opts);
+            let n = r.refined.len().max(1) as f64;
+            let evals = r.objective_evaluations.max(1) as f64;
+            println!(
+                "BO refinement: {} ({} faces), {} IPCs, |Υ| = {}, {} iterations per pose, {} threads",
+                stage.workspace.surface.source.path,
+                stage.workspace.surface.face_count(),
+                ipcs,
+                r.refined.len(),
+                iterations,
+                rayon::current_num_threads()
+            );
+            println!("total:                 {:.3} s", r.seconds);
+            println!("per refined pose:      {:.3} s", r.seconds / n);
+            println!(
+                "per objective eval:    {:.2} ms ({} evaluations)",
+                1e3 * r.objective_seconds / evals,
+                r.objective_evaluations
+            );
+            println!(
+                "optimiser overhead:    {:.3} s per pose (GP fits, EI search)",
+                (r.seconds - r.objective_seconds) / n
+            );
+            let c = r.coverage(&stage.workspace.inspectable);
+            println!(
+                "coverage after BO:     {:.2} % by count, {:.2} % by area",
+                100.0 * c.count,
+                100.0 * c.area
+            );
+            Ok(())
+        }
         BenchCommand::Visibility {
             poses,
             threads,
@@ -437,6 +586,71 @@ fn candidates(args: &CandidatesArgs) -> Result<()> {
     Ok(())
 }
 
+fn refine(args: &RefineArgs) -> Result<()> {
+    let opts = args.refine.options(args.planning.seed)?;
+    let inputs = args.planning.inputs(&args.mesh)?;
+    let stage = viewplan::plan::candidates_and_feasibility(inputs)?;
+    let ws = &stage.workspace;
+    let before = stage.feasible_coverage();
+    let r = viewplan::refine::refine(&stage, &opts);
+    let after = r.coverage(&ws.inspectable);
+    println!(
+        "{}: {} faces ({} inspectable); method {}",
+        ws.surface.source.path,
+        ws.surface.face_count(),
+        ws.inspectable.count,
+        r.method
+    );
+    println!(
+        "#IPCs {}, |Φ| {}, |Υ| {}",
+        stage.candidates.len(),
+        stage.set.feasible.len(),
+        stage.set.unfeasible.len()
+    );
+    println!(
+        "before: |Φ| = {:>4}, coverage {:.2} % by count, {:.2} % by area",
+        stage.set.feasible.len(),
+        100.0 * before.count,
+        100.0 * before.area
+    );
+    println!(
+        "after:  |Φ| = {:>4}, coverage {:.2} % by count, {:.2} % by area",
+        r.pool.len(),
+        100.0 * after.count,
+        100.0 * after.area
+    );
+    if r.dropped > 0 {
+        println!(
+            "dropped: {} (colliding{})",
+            r.dropped,
+            if r.method == Method::Bo {
+                ", no collision-free point found"
+            } else {
+                " after clamping"
+            }
+        );
+    }
+    if r.method == Method::Ws {
+        println!(
+            "drawn: {} configurations for {} collision-free",
+            r.ws_draws,
+            r.pool.len()
+        );
+    }
+    let n = r.refined.len().max(1) as f64;
+    println!(
+        "refinement: {:.2} s, {} objective evaluations ({:.2} s per refined pose)",
+        r.seconds,
+        r.objective_evaluations,
+        r.seconds / n
+    );
+    if let Some(out) = &args.out {
+        viewplan::io::write_json_atomic(out, &viewplan::plan::RefineReport::new(&stage, &r))?;
+        println!("wrote {}", out.display());
+    }
+    Ok(())
+}
+
 fn cell(cmd: &CellCommand) -> Result<()> {
     match cmd {
         CellCommand::Show { file } => {
@@ -476,6 +690,7 @@ fn main() -> ExitCode {
         Command::Bench(b) => bench(b),
         Command::Candidates(a) => candidates(a),
         Command::Cell(c) => cell(c),
+        Command::Refine(a) => refine(a),
         Command::Example { name, out } => export_example(name, out),
     };
     match result {

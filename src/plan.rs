@@ -241,6 +241,74 @@ impl CandidateStage {
     }
 }
 
+/// JSON of one configuration of the refined set.
+#[derive(Serialize)]
+pub struct PoolPoseOut {
+    pub index: usize,
+    pub origin: crate::refine::PoseOrigin,
+    pub joints: std::collections::BTreeMap<String, f64>,
+    pub q: Vec<f64>,
+    pub camera_in_object: RowMajor4,
+    pub object_in_world: RowMajor4,
+    pub faces_visible: usize,
+}
+
+/// JSON of the refinement stage.
+#[derive(Serialize)]
+pub struct RefineReport {
+    pub viewplan_version: &'static str,
+    pub mesh: crate::surface::MeshSource,
+    pub cell: CellSummary,
+    pub method: crate::refine::Method,
+    pub seed: u64,
+    pub ipcs: usize,
+    pub feasible_before: usize,
+    pub unfeasible_before: usize,
+    pub poses_after: usize,
+    pub dropped: usize,
+    pub coverage_before: Coverage,
+    pub coverage_after: Coverage,
+    pub objective_evaluations: usize,
+    pub seconds: f64,
+    pub refined: Vec<crate::refine::RefinedPose>,
+    pub poses: Vec<PoolPoseOut>,
+}
+
+impl RefineReport {
+    pub fn new(stage: &CandidateStage, r: &crate::refine::Refinement) -> Self {
+        let ws = &stage.workspace;
+        let names = ws.model.chain().joint_names();
+        RefineReport {
+            viewplan_version: env!("CARGO_PKG_VERSION"),
+            mesh: ws.surface.source.clone(),
+            cell: CellSummary::of(&ws.model.cell),
+            method: r.method,
+            seed: stage.seed,
+            ipcs: stage.candidates.len(),
+            feasible_before: stage.set.feasible.len(),
+            unfeasible_before: stage.set.unfeasible.len(),
+            poses_after: r.pool.len(),
+            dropped: r.dropped,
+            coverage_before: stage.feasible_coverage(),
+            coverage_after: r.coverage(&ws.inspectable),
+            objective_evaluations: r.objective_evaluations,
+            seconds: r.seconds,
+            refined: r.refined.clone(),
+            poses: (0..r.pool.len())
+                .map(|k| PoolPoseOut {
+                    index: k,
+                    origin: r.pool.origin[k],
+                    joints: names.iter().cloned().zip(r.pool.q[k].iter().copied()).collect(),
+                    q: r.pool.q[k].clone(),
+                    camera_in_object: pose_to_rows(&r.pool.camera_in_object[k]),
+                    object_in_world: pose_to_rows(&ws.model.object_in_world(&r.pool.q[k])),
+                    faces_visible: r.pool.visibility.column(k).count(),
+                })
+                .collect(),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

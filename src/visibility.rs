@@ -630,6 +630,32 @@ impl Visibility {
         col
     }
 
+    /// The same column as [`column`](Self::column), with the faces split among threads: for
+    /// one pose at a time (refinement), where parallelism over poses is not available.
+    pub fn column_parallel(&self, camera_in_object: &Pose, occluders: &[Occluder]) -> BitColumn {
+        let ctx = PoseContext::new(self, camera_in_object);
+        let order = self.bvh.leaf_order();
+        let chunk = order.len().div_ceil(32).max(256);
+        let seen: Vec<Vec<u32>> = order
+            .par_chunks(chunk)
+            .map(|faces| {
+                faces
+                    .iter()
+                    .copied()
+                    .filter(|&i| {
+                        let i = i as usize;
+                        self.visible_with(&ctx, &self.centroids[i], &self.normals[i], occluders)
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut col = BitColumn::new(self.face_count());
+        for i in seen.into_iter().flatten() {
+            col.set(i as usize);
+        }
+        col
+    }
+
     /// `V` for a list of camera poses sharing one set of occluders (parallel over poses).
     pub fn matrix(&self, poses: &[Pose], occluders: &[Occluder]) -> VisibilityMatrix {
         let columns = poses.par_iter().map(|p| self.column(p, occluders)).collect();
@@ -912,6 +938,16 @@ mod tests {
             .install(|| vis.matrix(&poses, &[]));
         assert_eq!(one, two);
         assert!(one.union_all().count() > s.face_count() / 2);
+    }
+
+    #[test]
+    fn parallel_column_equals_sequential() {
+        let raw = crate::parts::example("gear").unwrap();
+        let s = Surface::from_raw(raw, &MeshOptions::default(), "gear".into(), String::new()).unwrap();
+        let vis = Visibility::new(&s, &Sensor::default());
+        for p in sphere_poses(s.bbox_center(), 0.5, 10) {
+            assert_eq!(vis.column(&p, &[]), vis.column_parallel(&p, &[]));
+        }
     }
 
     #[test]
