@@ -735,8 +735,8 @@ pub struct CellModel {
     collision: CollisionModel,
     /// Per collision body: its frame and the shape's pose in it.
     body_frames: Vec<(Frame, Pose)>,
-    /// Occluding shapes: (frame, pose in frame, shape).
-    occluder_shapes: Vec<(Frame, Pose, Arc<OccluderShape>)>,
+    /// Occluding shapes: (frame, pose in frame, shape, geometry it was built from).
+    occluder_shapes: Vec<(Frame, Pose, Arc<OccluderShape>, Geometry)>,
 }
 
 impl std::fmt::Debug for CellModel {
@@ -779,7 +779,7 @@ fn z_to_y() -> Pose {
 }
 
 /// Collision shape (with the extra pose parry needs) and occluder shape of a geometry.
-fn shapes_of(g: &Geometry) -> Result<(SharedShape, Pose, Arc<OccluderShape>)> {
+pub fn shapes_of(g: &Geometry) -> Result<(SharedShape, Pose, Arc<OccluderShape>)> {
     Ok(match g {
         Geometry::Box { size } => (
             SharedShape::cuboid(0.5 * size.x as f32, 0.5 * size.y as f32, 0.5 * size.z as f32),
@@ -855,7 +855,7 @@ impl CellModel {
                 body_frames.push((Frame::Link(l), shape.origin * extra));
                 let on_sensor_tip = cell.setup == Setup::MovingSensor && l == cell.chain.tip;
                 if !on_sensor_tip && !cell.non_occluding_links.contains(&l) {
-                    occluder_shapes.push((Frame::Link(l), shape.origin, occ));
+                    occluder_shapes.push((Frame::Link(l), shape.origin, occ, shape.geometry.clone()));
                 }
             }
         }
@@ -872,7 +872,7 @@ impl CellModel {
             });
             body_frames.push((frame, b.origin * extra));
             if b.occluder {
-                occluder_shapes.push((frame, b.origin, occ));
+                occluder_shapes.push((frame, b.origin, occ, b.geometry.clone()));
             }
         }
         let verts: Vec<PVec> = surface.vertices.iter().map(pvec).collect();
@@ -987,9 +987,25 @@ impl CellModel {
         let to_object = object.inverse();
         self.occluder_shapes
             .iter()
-            .map(|(f, origin, shape)| {
+            .map(|(f, origin, shape, _)| {
                 Occluder::new(
                     shape.clone(),
+                    to_object * Self::frame_pose(*f, &links, &object) * origin,
+                )
+            })
+            .collect()
+    }
+
+    /// The occluders at `q` as geometry descriptions with their poses in the object frame,
+    /// so that a plan's coverage can be re-checked from the plan file alone.
+    pub fn placed_occluder_geometry(&self, q: &[f64]) -> Vec<(Geometry, Pose)> {
+        let (links, object) = self.frame_poses(q);
+        let to_object = object.inverse();
+        self.occluder_shapes
+            .iter()
+            .map(|(f, origin, _, g)| {
+                (
+                    g.clone(),
                     to_object * Self::frame_pose(*f, &links, &object) * origin,
                 )
             })

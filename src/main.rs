@@ -32,6 +32,9 @@ enum Command {
     Coverage(CoverageArgs),
     /// Candidate inspection poses and which of them the robot can reach (Φ / Υ).
     Candidates(CandidatesArgs),
+    /// Plans the inspection: candidates, feasibility, refinement, set cover and tour; writes
+    /// plan.json, coverage.ply, coverage.glb and report.html into --out.
+    Plan(PlanArgs),
     /// Refines the unfeasible candidates: box constraints, workspace sampling or BO.
     Refine(RefineArgs),
     /// Shows or checks a cell (robot, mounts, bodies).
@@ -173,6 +176,55 @@ struct RefineArgs {
     /// Write the refined configurations with their camera_in_object poses as JSON (atomically).
     #[arg(long)]
     out: Option<PathBuf>,
+}
+
+#[derive(Args)]
+struct PlanArgs {
+    #[command(flatten)]
+    mesh: MeshArgs,
+    #[command(flatten)]
+    planning: PlanningArgs,
+    #[command(flatten)]
+    refine: RefineMethodArgs,
+    /// Time limit of the exact set cover (HiGHS), seconds.
+    #[arg(long, default_value_t = 60.0)]
+    cover_time_limit: f64,
+    /// Output folder (replaced as a whole when the plan is complete).
+    #[arg(long)]
+    out: PathBuf,
+}
+
+/// Progress bars on a terminal, nothing when stdout is piped.
+struct Bars {
+    enabled: bool,
+    bar: std::sync::Mutex<Option<indicatif::ProgressBar>>,
+}
+
+impl viewplan::plan::Progress for Bars {
+    fn start(&self, stage: &str, total: u64) {
+        if !self.enabled {
+            return;
+        }
+        let pb = indicatif::ProgressBar::new(total);
+        pb.set_style(
+            indicatif::ProgressStyle::with_template("{prefix:>28} [{bar:30}] {pos}/{len} {elapsed}")
+                .expect("template")
+                .progress_chars("=> "),
+        );
+        pb.set_prefix(stage.to_string());
+        *self.bar.lock().expect("progress lock") = Some(pb);
+    }
+    fn step(&self) {
+        if let Some(pb) = self.bar.lock().expect("progress lock").as_ref() {
+            pb.inc(1);
+        }
+    }
+    fn finish(&self) {
+        if let Some(pb) = self.bar.lock().expect("progress lock").take() {
+            pb.set_position(pb.length().unwrap_or(0));
+            pb.finish();
+        }
+    }
 }
 
 #[derive(Subcommand)]
@@ -586,6 +638,82 @@ fn candidates(args: &CandidatesArgs) -> Result<()> {
     Ok(())
 }
 
+fn plan(args: &PlanArgs) -> Result<()> {
+    use std::io::IsTerminal;
+    if !(args.cover_time_limit.is_finite() && args.cover_time_limit > 0.0) {
+        bail!("--cover-time-limit must be a positive number of seconds");
+    }
+    let options = viewplan::plan::PlanOptions {
+        refine: args.refine.options(args.planning.seed)?,
+        cover: viewplan::cover::CoverOptions {
+            time_limit: args.cover_time_limit,
+            exact: true,
+        },
+    };
+    let inputs = args.planning.inputs(&args.mesh)?;
+    let bars = Bars {
+        enabled: std::io::stdout().is_terminal(),
+        bar: std::sync::Mutex::new(None),
+    };
+    let mut plan = viewplan::plan::run(inputs, &options, &bars)?;
+    viewplan::plan::Progress::start(&bars, "report", 1);
+    let t = std::time::Instant::now();
+    let files = viewplan::report::plan_files(&plan)?;
+    plan.times.report = t.elapsed().as_secs_f64();
+    // The report's own time goes into plan.json too.
+    let files = if plan.times.report > 0.0 {
+        viewplan::report::plan_files(&plan)?
+    } else {
+        files
+    };
+    viewplan::plan::write_dir_atomically(&args.out, &files)?;
+    viewplan::plan::Progress::finish(&bars);
+    let ws = plan.workspace();
+    let cov = plan.coverage();
+    let c = &plan.cover;
+    println!(
+        "{}: {} faces ({} inspectable)",
+        ws.surface.source.path,
+        ws.surface.face_count(),
+        ws.inspectable.count
+    );
+    println!(
+        "#IPCs {}  |Φ| {}  |Υ| {}  refined set {} ({})",
+        plan.stage.candidates.len(),
+        plan.stage.set.feasible.len(),
+        plan.stage.set.unfeasible.len(),
+        plan.refinement.pool.len(),
+        plan.refinement.method
+    );
+    println!(
+        "#OFIPs {}  coverage {:.2} % by count, {:.2} % by area",
+        plan.visiting_order.len(),
+        100.0 * cov.count,
+        100.0 * cov.area
+    );
+    println!(
+        "set cover: {:?}, LP bound {:.2}, gap {:.2} % (greedy: {} poses)",
+        c.status,
+        c.lp_bound,
+        100.0 * c.gap,
+        c.greedy.len()
+    );
+    println!(
+        "tour: {:.1} s (given order {:.1} s)",
+        plan.tour.time, plan.tour.unordered_time
+    );
+    let t = &plan.times;
+    println!(
+        "time: setup {:.2} s, candidates {:.2} s, feasibility {:.2} s, refinement {:.2} s, cover {:.2} s, tour {:.3} s, report {:.2} s",
+        t.setup, t.candidates, t.feasibility, t.refine, t.cover, t.tour, t.report
+    );
+    println!(
+        "wrote {}/{{plan.json, coverage.ply, coverage.glb, report.html}}",
+        args.out.display()
+    );
+    Ok(())
+}
+
 fn refine(args: &RefineArgs) -> Result<()> {
     let opts = args.refine.options(args.planning.seed)?;
     let inputs = args.planning.inputs(&args.mesh)?;
@@ -691,6 +819,7 @@ fn main() -> ExitCode {
         Command::Candidates(a) => candidates(a),
         Command::Cell(c) => cell(c),
         Command::Refine(a) => refine(a),
+        Command::Plan(a) => plan(a),
         Command::Example { name, out } => export_example(name, out),
     };
     match result {

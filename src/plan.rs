@@ -309,6 +309,423 @@ impl RefineReport {
     }
 }
 
+/// Receives progress of the long stages (the CLI draws bars; the library stays quiet).
+pub trait Progress: Sync {
+    /// A stage starts with `total` steps.
+    fn start(&self, _stage: &str, _total: u64) {}
+    /// One step of the current stage is done.
+    fn step(&self) {}
+    /// The current stage is done.
+    fn finish(&self) {}
+}
+
+/// No progress output.
+pub struct Quiet;
+impl Progress for Quiet {}
+
+/// Options of the whole pipeline.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PlanOptions {
+    pub refine: crate::refine::RefineOptions,
+    pub cover: crate::cover::CoverOptions,
+}
+
+/// Wall time of every stage, seconds.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct PlanTimes {
+    pub setup: f64,
+    pub candidates: f64,
+    pub feasibility: f64,
+    pub refine: f64,
+    pub cover: f64,
+    pub tour: f64,
+    pub report: f64,
+    pub total: f64,
+}
+
+/// A finished plan: every stage's result.
+pub struct Plan {
+    pub stage: CandidateStage,
+    pub refinement: crate::refine::Refinement,
+    pub cover: crate::cover::CoverSolution,
+    /// Indices into the refined pool, in visiting order.
+    pub visiting_order: Vec<usize>,
+    pub tour: crate::tour::Tour,
+    pub options: PlanOptions,
+    pub times: PlanTimes,
+}
+
+/// Runs the pipeline: candidates → feasibility → refinement → set cover → tour.
+pub fn run(inputs: PlanInputs, options: &PlanOptions, progress: &dyn Progress) -> Result<Plan> {
+    let t0 = Instant::now();
+    progress.start("candidates and feasibility", 1);
+    let stage = candidates_and_feasibility(inputs)?;
+    progress.finish();
+    let mut times = PlanTimes {
+        setup: stage.times.setup,
+        candidates: stage.times.candidates,
+        feasibility: stage.times.feasibility,
+        ..Default::default()
+    };
+    let steps = match options.refine.method {
+        crate::refine::Method::Bo => stage.set.unfeasible.len() as u64,
+        _ => 1,
+    };
+    progress.start(&format!("refinement ({})", options.refine.method), steps);
+    let t = Instant::now();
+    let refinement = crate::refine::refine_with_progress(&stage, &options.refine, &|| progress.step());
+    times.refine = t.elapsed().as_secs_f64();
+    progress.finish();
+    progress.start("set cover", 1);
+    let t = Instant::now();
+    let cover = crate::cover::solve(
+        &refinement.pool.visibility,
+        &stage.workspace.inspectable.mask,
+        &options.cover,
+    );
+    times.cover = t.elapsed().as_secs_f64();
+    progress.finish();
+    progress.start("tour", 1);
+    let t = Instant::now();
+    let configs: Vec<Vec<f64>> = cover
+        .chosen
+        .iter()
+        .map(|&k| refinement.pool.q[k].clone())
+        .collect();
+    let cell = &stage.workspace.model.cell;
+    let tour = crate::tour::plan_tour(
+        &cell.home,
+        &configs,
+        &cell.chain.velocities(),
+        &crate::tour::TourOptions {
+            settle_time: cell.settle_time,
+            seed: stage.seed,
+            ..Default::default()
+        },
+    );
+    let visiting_order = tour.order.iter().map(|&i| cover.chosen[i]).collect();
+    times.tour = t.elapsed().as_secs_f64();
+    progress.finish();
+    times.total = t0.elapsed().as_secs_f64();
+    Ok(Plan {
+        stage,
+        refinement,
+        cover,
+        visiting_order,
+        tour,
+        options: *options,
+        times,
+    })
+}
+
+/// An occluder of the cell placed in the object frame at a pose's configuration.
+#[derive(Serialize, serde::Deserialize, Clone, Debug)]
+pub struct OccluderOut {
+    /// `box`, `cylinder` (about its z axis), `sphere` or `mesh`.
+    pub shape: String,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub size: Option<[f64; 3]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub length: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mesh: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub scale: Option<[f64; 3]>,
+    /// The shape's frame in the object frame (4×4 row-major, metres).
+    pub shape_in_object: RowMajor4,
+}
+
+impl OccluderOut {
+    fn of(g: &crate::kinematics::Geometry, pose: &crate::geometry::Pose) -> Self {
+        use crate::kinematics::Geometry as G;
+        let mut o = OccluderOut {
+            shape: String::new(),
+            size: None,
+            radius: None,
+            length: None,
+            mesh: None,
+            scale: None,
+            shape_in_object: pose_to_rows(pose),
+        };
+        match g {
+            G::Box { size } => {
+                o.shape = "box".into();
+                o.size = Some([size.x, size.y, size.z]);
+            }
+            G::Cylinder { radius, length } => {
+                o.shape = "cylinder".into();
+                o.radius = Some(*radius);
+                o.length = Some(*length);
+            }
+            G::Sphere { radius } => {
+                o.shape = "sphere".into();
+                o.radius = Some(*radius);
+            }
+            G::Mesh { path, scale } => {
+                o.shape = "mesh".into();
+                o.mesh = Some(path.display().to_string());
+                o.scale = Some([scale.x, scale.y, scale.z]);
+            }
+        }
+        o
+    }
+
+    /// Back to a geometry and its pose.
+    pub fn geometry(&self) -> Result<(crate::kinematics::Geometry, crate::geometry::Pose)> {
+        use crate::kinematics::Geometry as G;
+        let need = |v: Option<f64>, what: &str| {
+            v.ok_or_else(|| anyhow::anyhow!("occluder `{}` lacks `{what}`", self.shape))
+        };
+        let g = match self.shape.as_str() {
+            "box" => G::Box {
+                size: self
+                    .size
+                    .ok_or_else(|| anyhow::anyhow!("box occluder lacks `size`"))?
+                    .into(),
+            },
+            "cylinder" => G::Cylinder {
+                radius: need(self.radius, "radius")?,
+                length: need(self.length, "length")?,
+            },
+            "sphere" => G::Sphere {
+                radius: need(self.radius, "radius")?,
+            },
+            "mesh" => G::Mesh {
+                path: self
+                    .mesh
+                    .clone()
+                    .ok_or_else(|| anyhow::anyhow!("mesh occluder lacks `mesh`"))?
+                    .into(),
+                scale: self.scale.unwrap_or([1.0; 3]).into(),
+            },
+            other => anyhow::bail!("unknown occluder shape `{other}`"),
+        };
+        let pose = crate::geometry::pose_from_rows(&self.shape_in_object)
+            .map_err(|e| anyhow::anyhow!("occluder pose: {e}"))?;
+        Ok((g, pose))
+    }
+}
+
+/// One pose of the plan, in visiting order.
+#[derive(Serialize)]
+pub struct PlanPose {
+    /// Visiting position, from 1.
+    pub step: usize,
+    /// Index in the refined set.
+    pub pool_index: usize,
+    pub origin: crate::refine::PoseOrigin,
+    /// Joint values by name (metres, radians).
+    pub joints: std::collections::BTreeMap<String, f64>,
+    pub q: Vec<f64>,
+    /// `H_W_O` (4×4 row-major, metres).
+    pub object_in_world: RowMajor4,
+    pub object_quaternion_wxyz: [f64; 4],
+    /// `H_O_C` (4×4 row-major, metres).
+    pub camera_in_object: RowMajor4,
+    pub camera_in_world: RowMajor4,
+    /// Inspectable faces this pose sees.
+    pub faces_covered: usize,
+    /// Of those, the ones no earlier pose of the tour saw.
+    pub faces_newly_covered: usize,
+    /// Coverage after this pose (count, area).
+    pub coverage_after: Coverage,
+    /// The cell's occluders at this configuration, in the object frame.
+    pub occluders: Vec<OccluderOut>,
+}
+
+/// `plan.json` (documented in docs/plan-schema.md).
+#[derive(Serialize)]
+pub struct PlanDocument {
+    pub schema: &'static str,
+    pub viewplan_version: &'static str,
+    pub inputs: serde_json::Value,
+    pub totals: serde_json::Value,
+    pub poses: Vec<PlanPose>,
+    pub stage_seconds: PlanTimes,
+}
+
+impl Plan {
+    pub fn workspace(&self) -> &Workspace {
+        &self.stage.workspace
+    }
+
+    /// Faces seen by the plan's poses.
+    pub fn covered(&self) -> crate::visibility::BitColumn {
+        self.refinement.pool.visibility.union(&self.visiting_order)
+    }
+
+    pub fn coverage(&self) -> Coverage {
+        self.workspace().inspectable.coverage(&self.covered())
+    }
+
+    /// Per face, how many chosen poses see it.
+    pub fn face_hits(&self) -> Vec<u32> {
+        let mut hits = vec![0u32; self.workspace().surface.face_count()];
+        for &k in &self.visiting_order {
+            for f in self.refinement.pool.visibility.column(k).ones() {
+                hits[f] += 1;
+            }
+        }
+        hits
+    }
+
+    /// Coverage after each pose in visiting order.
+    pub fn cumulative_coverage(&self) -> Vec<Coverage> {
+        let ws = self.workspace();
+        let mut acc = crate::visibility::BitColumn::new(ws.surface.face_count());
+        self.visiting_order
+            .iter()
+            .map(|&k| {
+                acc.union_with(self.refinement.pool.visibility.column(k));
+                ws.inspectable.coverage(&acc)
+            })
+            .collect()
+    }
+
+    pub fn document(&self) -> PlanDocument {
+        let ws = self.workspace();
+        let model = &ws.model;
+        let cell = &model.cell;
+        let names = cell.chain.joint_names();
+        let pool = &self.refinement.pool;
+        let mut acc = crate::visibility::BitColumn::new(ws.surface.face_count());
+        let poses: Vec<PlanPose> = self
+            .visiting_order
+            .iter()
+            .enumerate()
+            .map(|(step, &k)| {
+                let col = pool.visibility.column(k);
+                let mut seen = col.clone();
+                seen.intersect_with(&ws.inspectable.mask);
+                let mut new = seen.clone();
+                new.subtract(&acc);
+                acc.union_with(col);
+                let q = &pool.q[k];
+                let h_w_o = model.object_in_world(q);
+                PlanPose {
+                    step: step + 1,
+                    pool_index: k,
+                    origin: pool.origin[k],
+                    joints: names.iter().cloned().zip(q.iter().copied()).collect(),
+                    q: q.clone(),
+                    object_in_world: pose_to_rows(&h_w_o),
+                    object_quaternion_wxyz: crate::geometry::quaternion_wxyz(&h_w_o),
+                    camera_in_object: pose_to_rows(&pool.camera_in_object[k]),
+                    camera_in_world: pose_to_rows(&model.camera_in_world(q)),
+                    faces_covered: seen.count(),
+                    faces_newly_covered: new.count(),
+                    coverage_after: ws.inspectable.coverage(&acc),
+                    occluders: model
+                        .placed_occluder_geometry(q)
+                        .iter()
+                        .map(|(g, p)| OccluderOut::of(g, p))
+                        .collect(),
+                }
+            })
+            .collect();
+        let covered = self.covered();
+        let uncovered: Vec<usize> = ws.inspectable.mask.ones().filter(|&f| !covered.get(f)).collect();
+        let cov = ws.inspectable.coverage(&covered);
+        let r = &self.refinement;
+        let set = &self.stage.set;
+        let o = &self.options.refine;
+        let inputs = serde_json::json!({
+            "mesh": {
+                "path": ws.surface.source.path, "units": ws.surface.source.units, "up": ws.surface.source.up,
+                "scale": ws.surface.source.scale, "sha256": ws.surface.source.sha256,
+                "faces": ws.surface.face_count(), "inspectable": ws.inspectable.count,
+                "degenerate_dropped": ws.surface.degenerate_dropped,
+            },
+            "sensor": ws.sensor,
+            "cell": {
+                "name": cell.name, "source": cell.source, "setup": cell.setup, "joints": names,
+                "limits": cell.chain.limits(), "velocities": cell.chain.velocities(), "home": cell.home,
+                "settle_time": cell.settle_time, "clearance": cell.clearance,
+                "tip_link": cell.chain.robot.links[cell.chain.tip].name,
+            },
+            "method": o.method,
+            "seed": self.stage.seed,
+            "ipcs": self.stage.candidates.len(),
+            "objective_weights": o.weights,
+            "bo_iterations": o.bo.iterations,
+            "bo_initial_random": o.bo.initial_random,
+            "cover_time_limit": self.options.cover.time_limit,
+        });
+        let c = &self.cover;
+        let totals = serde_json::json!({
+            "ipcs": self.stage.candidates.len(),
+            "feasible": set.feasible.len(),
+            "unfeasible": set.unfeasible.len(),
+            "unfeasible_by_reason": crate::feasibility::Reason::ALL.iter().map(|x| (x.name(), set.count(*x))).collect::<std::collections::BTreeMap<_, _>>(),
+            "refined_set": pool.len(),
+            "refinement_dropped": r.dropped,
+            "ofips": self.visiting_order.len(),
+            "coverage": cov,
+            "coverage_of_refined_set": r.coverage(&ws.inspectable),
+            "coverage_of_feasible_candidates": self.stage.feasible_coverage(),
+            "faces_uncovered": uncovered,
+            "faces_no_pose_sees": c.uncoverable,
+            "tour_time": self.tour.time,
+            "unordered_time": self.tour.unordered_time,
+            "tour_exact": self.tour.exact,
+            "ilp": {
+                "status": c.status, "lp_bound": c.lp_bound, "dual_bound": c.dual_bound, "gap": c.gap,
+                "greedy_size": c.greedy.len(), "rows": c.rows, "unique_rows": c.unique_rows,
+                "reduced_rows": c.reduced_rows, "seconds": c.seconds,
+            },
+            "objective_evaluations": r.objective_evaluations,
+        });
+        PlanDocument {
+            schema: "viewplan-plan/1",
+            viewplan_version: env!("CARGO_PKG_VERSION"),
+            inputs,
+            totals,
+            poses,
+            stage_seconds: self.times.clone(),
+        }
+    }
+}
+
+/// Writes `files` (name, bytes) into `dir` so that either all of them appear or none: they
+/// go to a fresh temporary folder beside `dir`, which then takes `dir`'s place.
+pub fn write_dir_atomically(dir: &std::path::Path, files: &[(&str, Vec<u8>)]) -> Result<()> {
+    use anyhow::Context;
+    let parent = match dir.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    };
+    std::fs::create_dir_all(&parent).with_context(|| format!("cannot create {}", parent.display()))?;
+    let tmp = tempfile::Builder::new()
+        .prefix(".viewplan-out-")
+        .tempdir_in(&parent)
+        .with_context(|| format!("cannot create a temporary folder in {}", parent.display()))?;
+    for (name, bytes) in files {
+        std::fs::write(tmp.path().join(name), bytes).with_context(|| format!("cannot write {name}"))?;
+    }
+    let staged = tmp.keep();
+    if dir.exists() {
+        if !dir.is_dir() {
+            let _ = std::fs::remove_dir_all(&staged);
+            anyhow::bail!("{} exists and is not a folder", dir.display());
+        }
+        // Replace an earlier plan: move it aside, move the new one in, then delete the old.
+        let old = parent.join(format!(".viewplan-old-{}", std::process::id()));
+        std::fs::rename(dir, &old).with_context(|| format!("cannot replace {}", dir.display()))?;
+        if let Err(e) = std::fs::rename(&staged, dir) {
+            let _ = std::fs::rename(&old, dir);
+            let _ = std::fs::remove_dir_all(&staged);
+            return Err(e).with_context(|| format!("cannot move the plan into {}", dir.display()));
+        }
+        let _ = std::fs::remove_dir_all(&old);
+    } else {
+        std::fs::rename(&staged, dir)
+            .with_context(|| format!("cannot move the plan into {}", dir.display()))?;
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

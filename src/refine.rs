@@ -222,6 +222,15 @@ impl Refinement {
 
 /// Refines the unfeasible candidates of `stage` with `opts.method`.
 pub fn refine(stage: &CandidateStage, opts: &RefineOptions) -> Refinement {
+    refine_with_progress(stage, opts, &|| {})
+}
+
+/// [`refine`], calling `step` after each BO pose.
+pub fn refine_with_progress(
+    stage: &CandidateStage,
+    opts: &RefineOptions,
+    step: &(dyn Fn() + Sync),
+) -> Refinement {
     let t0 = Instant::now();
     let ws = &stage.workspace;
     let checker = ws.checker(stage.seed);
@@ -401,6 +410,7 @@ pub fn refine(stage: &CandidateStage, opts: &RefineOptions) -> Refinement {
                     }
                     None => dropped += 1,
                 }
+                step();
             }
         }
     }

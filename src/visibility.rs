@@ -460,6 +460,21 @@ impl TriangleBvh {
             .ray_traverse_miss(ray, |ray, id| self.triangles[id].intersect(ray))
     }
 
+    /// The nearest triangle hit by the ray `origin + t·dir` (`t > 0`): its original index and
+    /// `t` (in units of `dir`). For rendering.
+    pub fn closest_hit(&self, origin: &Point3<f64>, dir: &Vector3<f64>) -> Option<(usize, f64)> {
+        if self.triangles.is_empty() {
+            return None;
+        }
+        let o = Vec3A::new(origin.x as f32, origin.y as f32, origin.z as f32);
+        let d = Vec3A::new(dir.x as f32, dir.y as f32, dir.z as f32);
+        let ray = Ray::new(o, d, 1e-6, f32::INFINITY);
+        let mut hit = obvhs::ray::RayHit::none();
+        self.bvh
+            .ray_traverse(ray, &mut hit, |ray, id| self.triangles[id].intersect(ray))
+            .then(|| (self.original[hit.primitive_id as usize] as usize, hit.t as f64))
+    }
+
     /// Brute-force reference for [`segment_clear`](Self::segment_clear): every triangle
     /// tested, in f64 (Möller–Trumbore, closed segment).
     pub fn segment_clear_brute_force(corners: &[[Point3<f64>; 3]], a: &Point3<f64>, b: &Point3<f64>) -> bool {
@@ -542,6 +557,11 @@ impl Visibility {
 
     pub fn face_count(&self) -> usize {
         self.centroids.len()
+    }
+
+    /// The part's BVH (for rendering).
+    pub fn bvh(&self) -> &TriangleBvh {
+        &self.bvh
     }
 
     /// The shadow-ray offset `ε` (metres).

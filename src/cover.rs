@@ -1,0 +1,374 @@
+//! Set cover (DESIGN.md §7): the fewest poses such that every inspectable face that some
+//! pose sees is seen by a chosen pose — `min Σ x_j` s.t. `Σ_{j sees i} x_j ≥ 1`,
+//! `x_j ∈ {0, 1}` — solved exactly as an integer linear program by HiGHS (the paper used
+//! CPLEX), with the LP bound and the optimality gap reported, and greedy as warm start,
+//! comparison and fallback.
+//!
+//! Before the solver sees it the model is reduced: faces with identical sets of seeing poses
+//! become one row, and a row whose set contains another row's is dropped (covering the
+//! smaller set covers it too). Faces no pose sees are listed, not silently dropped.
+
+use std::collections::HashMap;
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::visibility::{BitColumn, VisibilityMatrix};
+
+/// Options of [`solve`].
+#[derive(Clone, Copy, Debug)]
+pub struct CoverOptions {
+    /// Wall-clock limit for the ILP, seconds.
+    pub time_limit: f64,
+    /// Solve the ILP (false: greedy only).
+    pub exact: bool,
+}
+
+impl Default for CoverOptions {
+    fn default() -> Self {
+        CoverOptions {
+            time_limit: 60.0,
+            exact: true,
+        }
+    }
+}
+
+/// How the cover was found.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CoverStatus {
+    /// HiGHS proved optimality.
+    Optimal,
+    /// HiGHS stopped at the time limit with a solution (see the gap).
+    TimeLimit,
+    /// No ILP solution (time limit or solver failure): the greedy cover is used.
+    GreedyFallback,
+    /// Greedy only, as asked.
+    Greedy,
+    /// Nothing to cover.
+    Empty,
+}
+
+/// A set cover and how good it is.
+#[derive(Clone, Debug, Serialize)]
+pub struct CoverSolution {
+    /// The chosen poses, in increasing index order.
+    pub chosen: Vec<usize>,
+    pub status: CoverStatus,
+    /// The LP relaxation's optimum: no cover is smaller.
+    pub lp_bound: f64,
+    /// HiGHS's final lower bound on the optimum (≥ the LP bound).
+    pub dual_bound: f64,
+    /// `(|chosen| − dual_bound) / |chosen|`; 0 when proven optimal.
+    pub gap: f64,
+    /// The greedy cover, for comparison.
+    pub greedy: Vec<usize>,
+    /// Inspectable faces no pose sees.
+    pub uncoverable: Vec<usize>,
+    /// Inspectable faces some pose sees (the rows before reduction).
+    pub rows: usize,
+    /// Rows after merging identical ones.
+    pub unique_rows: usize,
+    /// Rows after dropping dominated ones (what HiGHS solved).
+    pub reduced_rows: usize,
+    pub seconds: f64,
+}
+
+/// Per face, the set of poses that see it (bits over poses).
+fn rows_of(matrix: &VisibilityMatrix, faces: &[usize]) -> Vec<BitColumn> {
+    let n = matrix.pose_count();
+    let mut index = vec![usize::MAX; matrix.face_count()];
+    for (r, &f) in faces.iter().enumerate() {
+        index[f] = r;
+    }
+    let mut rows = vec![BitColumn::new(n); faces.len()];
+    for j in 0..n {
+        for f in matrix.column(j).ones() {
+            if index[f] != usize::MAX {
+                rows[index[f]].set(j);
+            }
+        }
+    }
+    rows
+}
+
+/// Merges identical rows and drops rows that contain another row (deterministic order:
+/// by size, then by first face).
+pub fn reduce_rows(rows: &[BitColumn]) -> (usize, Vec<BitColumn>) {
+    let mut seen: HashMap<&BitColumn, ()> = HashMap::new();
+    let mut unique: Vec<&BitColumn> = Vec::new();
+    for r in rows {
+        if seen.insert(r, ()).is_none() {
+            unique.push(r);
+        }
+    }
+    let n_unique = unique.len();
+    unique.sort_by_key(|r| r.count());
+    // Kept rows bucketed by their lowest pose: a kept row A ⊆ B must have its lowest pose in B.
+    let n = rows.first().map_or(0, |r| r.len());
+    let mut buckets: Vec<Vec<usize>> = vec![Vec::new(); n];
+    let mut kept: Vec<BitColumn> = Vec::new();
+    for b in unique {
+        let dominated = b.ones().any(|p| {
+            buckets[p]
+                .iter()
+                .any(|&k| kept[k].count_and(b) == kept[k].count())
+        });
+        if !dominated {
+            if let Some(first) = b.ones().next() {
+                buckets[first].push(kept.len());
+            }
+            kept.push(b.clone());
+        }
+    }
+    (n_unique, kept)
+}
+
+/// Greedy set cover: repeatedly take the pose that covers the most uncovered rows (ties:
+/// the lowest index). Returns the poses in the order taken.
+pub fn greedy(rows: &[BitColumn], poses: usize) -> Vec<usize> {
+    let mut covered = vec![false; rows.len()];
+    let mut left = rows.len();
+    // Rows of each pose.
+    let mut by_pose: Vec<Vec<usize>> = vec![Vec::new(); poses];
+    for (r, row) in rows.iter().enumerate() {
+        for p in row.ones() {
+            by_pose[p].push(r);
+        }
+    }
+    let mut chosen = Vec::new();
+    while left > 0 {
+        let (best, gain) = (0..poses)
+            .map(|p| (p, by_pose[p].iter().filter(|&&r| !covered[r]).count()))
+            .max_by(|a, b| a.1.cmp(&b.1).then(b.0.cmp(&a.0)))
+            .expect("at least one pose");
+        if gain == 0 {
+            break;
+        }
+        for &r in &by_pose[best] {
+            if !covered[r] {
+                covered[r] = true;
+                left -= 1;
+            }
+        }
+        chosen.push(best);
+    }
+    chosen
+}
+
+/// Solves the set cover of the inspectable faces (`inspectable`) by the poses of `matrix`.
+pub fn solve(matrix: &VisibilityMatrix, inspectable: &BitColumn, opts: &CoverOptions) -> CoverSolution {
+    let t0 = Instant::now();
+    let n = matrix.pose_count();
+    let seen = matrix.union_all();
+    let mut uncoverable = Vec::new();
+    let mut faces = Vec::new();
+    for f in inspectable.ones() {
+        if seen.get(f) {
+            faces.push(f);
+        } else {
+            uncoverable.push(f);
+        }
+    }
+    let rows = rows_of(matrix, &faces);
+    let (unique_rows, reduced) = reduce_rows(&rows);
+    let mut greedy_cover = greedy(&reduced, n);
+    let mut sol = CoverSolution {
+        chosen: Vec::new(),
+        status: CoverStatus::Empty,
+        lp_bound: 0.0,
+        dual_bound: 0.0,
+        gap: 0.0,
+        greedy: Vec::new(),
+        uncoverable,
+        rows: faces.len(),
+        unique_rows,
+        reduced_rows: reduced.len(),
+        seconds: 0.0,
+    };
+    if reduced.is_empty() {
+        sol.seconds = t0.elapsed().as_secs_f64();
+        return sol;
+    }
+    sol.lp_bound = solve_highs(&reduced, n, false, None, opts.time_limit)
+        .map(|r| r.1)
+        .unwrap_or(0.0);
+    sol.dual_bound = sol.lp_bound;
+    if opts.exact {
+        let remaining = (opts.time_limit - t0.elapsed().as_secs_f64()).max(1.0);
+        match solve_highs(&reduced, n, true, Some(&greedy_cover), remaining) {
+            Some((chosen, value, dual, optimal)) if !chosen.is_empty() && covers(&reduced, &chosen) => {
+                sol.chosen = chosen;
+                sol.status = if optimal {
+                    CoverStatus::Optimal
+                } else {
+                    CoverStatus::TimeLimit
+                };
+                sol.dual_bound = if optimal { value } else { dual.max(sol.lp_bound) };
+            }
+            _ => {
+                sol.chosen = greedy_cover.clone();
+                sol.status = CoverStatus::GreedyFallback;
+            }
+        }
+    } else {
+        sol.chosen = greedy_cover.clone();
+        sol.status = CoverStatus::Greedy;
+    }
+    sol.chosen.sort_unstable();
+    let k = sol.chosen.len() as f64;
+    // The cover size is an integer: any lower bound rounds up.
+    let bound = (sol.dual_bound - 1e-6).ceil().max(0.0);
+    sol.gap = if k > 0.0 { ((k - bound) / k).max(0.0) } else { 0.0 };
+    greedy_cover.sort_unstable();
+    sol.greedy = greedy_cover;
+    sol.seconds = t0.elapsed().as_secs_f64();
+    sol
+}
+
+fn covers(rows: &[BitColumn], chosen: &[usize]) -> bool {
+    rows.iter().all(|r| chosen.iter().any(|&p| r.get(p)))
+}
+
+/// One HiGHS solve: the ILP (or its LP relaxation). Returns the chosen poses, the
+/// objective, the dual bound and whether optimality was proven.
+fn solve_highs(
+    rows: &[BitColumn],
+    poses: usize,
+    integer: bool,
+    warm: Option<&[usize]>,
+    time_limit: f64,
+) -> Option<(Vec<usize>, f64, f64, bool)> {
+    use highs::{ColProblem, HighsModelStatus, Sense};
+    let mut pb = ColProblem::new();
+    let row_ids: Vec<_> = rows.iter().map(|_| pb.add_row(1.0..)).collect();
+    let mut by_pose: Vec<Vec<(highs::Row, f64)>> = vec![Vec::new(); poses];
+    for (r, row) in rows.iter().enumerate() {
+        for p in row.ones() {
+            by_pose[p].push((row_ids[r], 1.0));
+        }
+    }
+    for factors in &by_pose {
+        if integer {
+            pb.add_integer_column(1.0, 0.0..=1.0, factors);
+        } else {
+            pb.add_column(1.0, 0.0..=1.0, factors);
+        }
+    }
+    let mut model = pb.optimise(Sense::Minimise);
+    model.make_quiet();
+    model.set_option("time_limit", time_limit.max(0.1));
+    // One thread and a fixed seed: the same cover every run.
+    model.set_option("threads", 1);
+    model.set_option("random_seed", 0);
+    model.set_option("mip_rel_gap", 0.0);
+    if let Some(w) = warm {
+        let mut cols = vec![0.0; poses];
+        for &p in w {
+            cols[p] = 1.0;
+        }
+        let _ = model.try_set_solution(Some(&cols), None, None, None);
+    }
+    let solved = model.try_solve().ok()?;
+    let status = solved.status();
+    let optimal = status == HighsModelStatus::Optimal;
+    if !(optimal || status == HighsModelStatus::ReachedTimeLimit) {
+        return None;
+    }
+    let sol = solved.get_solution();
+    let cols = sol.columns();
+    let chosen: Vec<usize> = (0..poses).filter(|&p| cols[p] > 0.5).collect();
+    let dual = if integer {
+        solved.double_info_value(c"mip_dual_bound").unwrap_or(0.0)
+    } else {
+        solved.objective_value()
+    };
+    Some((chosen, solved.objective_value(), dual, optimal))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    fn brute_force(rows: &[BitColumn], n: usize) -> usize {
+        (0u32..1 << n)
+            .filter(|mask| rows.iter().all(|r| r.ones().any(|p| mask >> p & 1 == 1)))
+            .map(|m| m.count_ones() as usize)
+            .min()
+            .unwrap()
+    }
+
+    #[test]
+    fn ilp_is_optimal_against_brute_force() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+        for trial in 0..30 {
+            let n = rng.random_range(3..=16);
+            let faces = rng.random_range(5..60);
+            let density = rng.random_range(0.08..0.4);
+            let cols: Vec<BitColumn> = (0..n)
+                .map(|_| {
+                    let mut c = BitColumn::new(faces);
+                    for f in 0..faces {
+                        if rng.random_bool(density) {
+                            c.set(f);
+                        }
+                    }
+                    c
+                })
+                .collect();
+            let m = VisibilityMatrix::from_columns(faces, cols);
+            let all = BitColumn::from_fn(faces, |_| true);
+            let sol = solve(&m, &all, &CoverOptions::default());
+            let seen = m.union_all();
+            assert_eq!(
+                sol.uncoverable.len(),
+                faces - seen.count(),
+                "unseen faces are listed"
+            );
+            let face_ids: Vec<usize> = seen.ones().collect();
+            let rows = rows_of(&m, &face_ids);
+            if rows.is_empty() {
+                continue;
+            }
+            let best = brute_force(&rows, n);
+            assert_eq!(sol.status, CoverStatus::Optimal, "trial {trial}");
+            assert_eq!(sol.chosen.len(), best, "trial {trial}: ILP vs brute force");
+            assert!(
+                covers(&rows, &sol.chosen),
+                "trial {trial}: the cover covers every coverable face"
+            );
+            assert!(sol.lp_bound <= best as f64 + 1e-9, "LP bound ≤ optimum");
+            assert!(best <= sol.greedy.len(), "optimum ≤ greedy");
+            assert!(covers(&rows, &sol.greedy));
+            assert_eq!(sol.gap, 0.0);
+        }
+    }
+
+    #[test]
+    fn reduction_merges_and_drops_dominated_rows() {
+        let b = |v: &[usize]| BitColumn::from_fn(5, |i| v.contains(&i));
+        let rows = vec![
+            b(&[0, 1]),
+            b(&[0, 1]),
+            b(&[0, 1, 2]),
+            b(&[3]),
+            b(&[3, 4]),
+            b(&[2, 4]),
+        ];
+        let (unique, kept) = reduce_rows(&rows);
+        assert_eq!(unique, 5);
+        // {0,1,2} ⊇ {0,1} and {3,4} ⊇ {3} are dropped.
+        let mut kept: Vec<Vec<usize>> = kept.iter().map(|r| r.ones().collect()).collect();
+        kept.sort();
+        assert_eq!(kept, vec![vec![0, 1], vec![2, 4], vec![3]]);
+    }
+
+    #[test]
+    fn greedy_breaks_ties_by_index() {
+        let b = |v: &[usize]| BitColumn::from_fn(3, |i| v.contains(&i));
+        // Rows: {0,1}, {0,1}, {2}: poses 0 and 1 tie on the first step.
+        let rows = vec![b(&[0, 1]), b(&[1, 0]), b(&[2])];
+        assert_eq!(greedy(&rows, 3), vec![0, 2]);
+    }
+}

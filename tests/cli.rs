@@ -1,0 +1,232 @@
+//! End-to-end checks of the `viewplan` binary: a plan's coverage can be re-checked from
+//! plan.json alone, a failed run leaves no plan behind, bad input gets a clear error.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use viewplan::geometry::{pose_from_rows, RowMajor4};
+use viewplan::sensor::Sensor;
+use viewplan::surface::{MeshInput, MeshOptions, Surface};
+use viewplan::visibility::{InspectableSet, Occluder, Visibility};
+
+fn viewplan(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_viewplan"))
+        .args(args)
+        .output()
+        .expect("run viewplan")
+}
+
+fn small_plan(dir: &Path, example: &str, seed: &str) -> PathBuf {
+    let out = dir.join(format!("{example}-plan"));
+    let o = viewplan(&[
+        "plan",
+        "--example",
+        example,
+        "--ipcs",
+        "14",
+        "--seed",
+        seed,
+        "--bo-iterations",
+        "8",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        o.status.success(),
+        "plan failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    out
+}
+
+#[test]
+fn plan_coverage_rechecks_from_the_plan_file_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = small_plan(dir.path(), "hirth", "3");
+    for f in ["plan.json", "coverage.ply", "coverage.glb", "report.html"] {
+        assert!(out.join(f).exists(), "{f} written");
+    }
+    let doc: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("plan.json")).unwrap()).unwrap();
+    // Rebuild the part and the visibility predicate from the recorded inputs.
+    let surface = Surface::load(&MeshInput::Example("hirth".into()), &MeshOptions::default()).unwrap();
+    assert_eq!(doc["inputs"]["mesh"]["sha256"], surface.source.sha256);
+    let sensor = Sensor::default();
+    let vis = Visibility::new(&surface, &sensor);
+    let set = InspectableSet::of(&surface);
+    let limits: Vec<[f64; 2]> = serde_json::from_value(doc["inputs"]["cell"]["limits"].clone()).unwrap();
+    let names: Vec<String> = serde_json::from_value(doc["inputs"]["cell"]["joints"].clone()).unwrap();
+    let mut seen = viewplan::visibility::BitColumn::new(surface.face_count());
+    let poses = doc["poses"].as_array().unwrap();
+    assert_eq!(poses.len() as u64, doc["totals"]["ofips"].as_u64().unwrap());
+    for p in poses {
+        let rows: RowMajor4 = serde_json::from_value(p["camera_in_object"].clone()).unwrap();
+        let pose = pose_from_rows(&rows).unwrap();
+        let occluders: Vec<Occluder> = p["occluders"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|o| {
+                let o: viewplan::plan::OccluderOut = serde_json::from_value(o.clone()).unwrap();
+                let (g, at) = o.geometry().unwrap();
+                let (_, _, shape) = viewplan::cell::shapes_of(&g).unwrap();
+                Occluder::new(shape, at)
+            })
+            .collect();
+        let col = vis.column(&pose, &occluders);
+        assert_eq!(
+            col.count_and(&set.mask) as u64,
+            p["faces_covered"].as_u64().unwrap()
+        );
+        seen.union_with(&col);
+        // Every joint value lies inside its limits.
+        for (k, name) in names.iter().enumerate() {
+            let v = p["joints"][name].as_f64().unwrap();
+            assert!(
+                v >= limits[k][0] - 1e-9 && v <= limits[k][1] + 1e-9,
+                "{name} = {v} outside {:?}",
+                limits[k]
+            );
+        }
+    }
+    let cov = set.coverage(&seen);
+    let recorded = &doc["totals"]["coverage"];
+    assert_eq!(cov.faces as u64, recorded["faces"].as_u64().unwrap());
+    assert!((cov.count - recorded["count"].as_f64().unwrap()).abs() < 1e-12);
+    assert!((cov.area - recorded["area"].as_f64().unwrap()).abs() < 1e-12);
+    // The ILP's status, bound and gap are reported.
+    let ilp = &doc["totals"]["ilp"];
+    assert_eq!(ilp["status"], "optimal");
+    assert!(ilp["lp_bound"].as_f64().unwrap() <= poses.len() as f64 + 1e-9);
+}
+
+#[test]
+fn same_seed_same_plan() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = small_plan(&dir.path().join("a"), "parallelepiped", "5");
+    let b = small_plan(&dir.path().join("b"), "parallelepiped", "5");
+    let read = |p: &Path| -> serde_json::Value {
+        serde_json::from_slice(&std::fs::read(p.join("plan.json")).unwrap()).unwrap()
+    };
+    let (da, db) = (read(&a), read(&b));
+    assert_eq!(da["poses"], db["poses"]);
+    assert_eq!(da["totals"]["coverage"], db["totals"]["coverage"]);
+}
+
+#[test]
+fn a_run_that_fails_half_way_leaves_no_plan() {
+    let dir = tempfile::tempdir().unwrap();
+    // The cell file parses, but its fixture mesh is a truncated STL: found only when the
+    // collision model is built, after the part has been loaded.
+    let mut stl = vec![0u8; 90];
+    stl[80] = 5; // announces 5 triangles (334 bytes) but holds 90
+    std::fs::write(dir.path().join("fixture.stl"), stl).unwrap();
+    let cell = dir.path().join("cell.toml");
+    std::fs::write(&cell, "[[body]]\nname = \"fixture\"\nmesh = \"fixture.stl\"\n").unwrap();
+    let out = dir.path().join("plan-out");
+    let o = viewplan(&[
+        "plan",
+        "--example",
+        "gear",
+        "--cell",
+        cell.to_str().unwrap(),
+        "--ipcs",
+        "8",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("fixture.stl") && err.contains("truncated"), "{err}");
+    assert!(!out.join("plan.json").exists());
+    assert!(!out.exists());
+    // An earlier plan in the same folder survives a failed run untouched.
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("plan.json"), b"{\"earlier\": true}").unwrap();
+    let o = viewplan(&[
+        "plan",
+        "--example",
+        "gear",
+        "--cell",
+        cell.to_str().unwrap(),
+        "--ipcs",
+        "8",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    assert_eq!(
+        std::fs::read(out.join("plan.json")).unwrap(),
+        b"{\"earlier\": true}"
+    );
+}
+
+#[test]
+fn bad_input_is_a_clear_error_not_a_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.obj");
+    std::fs::write(&bad, "v 0 0 0\nv 1 0 0\nf 1 2 3\n").unwrap();
+    let o = viewplan(&["coverage", bad.to_str().unwrap(), "--sphere", "4"]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("bad.obj") && err.contains("vertex 3"), "{err}");
+    assert!(!err.contains("panicked"));
+    let o = viewplan(&["coverage", "--example", "teapot", "--sphere", "4"]);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("built-in examples are"));
+    let sensor = dir.path().join("s.toml");
+    std::fs::write(&sensor, "[camera]\nfov = [30, 20]\n").unwrap();
+    let o = viewplan(&[
+        "coverage",
+        "--example",
+        "gear",
+        "--sphere",
+        "4",
+        "--sensor",
+        sensor.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("fov") && err.contains("line 2"),
+        "{err}"
+    );
+    let o = viewplan(&["cell", "check", "/nonexistent/cell.toml"]);
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("cannot read the cell file"));
+}
+
+#[test]
+fn coverage_writes_json_atomically() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("cov.json");
+    let o = viewplan(&[
+        "coverage",
+        "--example",
+        "bracket",
+        "--sphere",
+        "20",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    let doc: serde_json::Value = serde_json::from_slice(&std::fs::read(&out).unwrap()).unwrap();
+    assert_eq!(doc["poses"].as_array().unwrap().len(), 20);
+    assert_eq!(
+        doc["face_hits"].as_array().unwrap().len() as u64,
+        doc["mesh"]["faces"].as_u64().unwrap()
+    );
+    // Feeding the written poses back gives the same coverage.
+    let again = viewplan(&[
+        "coverage",
+        "--example",
+        "bracket",
+        "--poses",
+        out.to_str().unwrap(),
+    ]);
+    let first = String::from_utf8_lossy(&o.stdout);
+    let second = String::from_utf8_lossy(&again.stdout);
+    let line = |s: &str| {
+        s.lines()
+            .find(|l| l.starts_with("coverage by count"))
+            .map(str::to_string)
+    };
+    assert_eq!(line(&first), line(&second));
+}
