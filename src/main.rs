@@ -229,6 +229,29 @@ impl viewplan::plan::Progress for Bars {
 
 #[derive(Subcommand)]
 enum BenchCommand {
+    /// Reproduces the paper's Table I: BC, WS, BO (and WS with many candidates) on every object
+    /// of a manifest, averaged over seeds 0…runs−1, with the cell's coverage ceiling.
+    Table1 {
+        /// Manifest of objects (mesh, units, up, scale, #IPCs).
+        #[arg(long, default_value = "../shared/meshes/table1.toml")]
+        objects: PathBuf,
+        #[arg(long, default_value_t = 5)]
+        runs: usize,
+        /// Write table1.md, table1.csv and table1.json here (atomically).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Random collision-free configurations for the cell's coverage ceiling (0: skip).
+        #[arg(long, default_value_t = 5000)]
+        ceiling_samples: usize,
+        /// The extra WS column's number of configurations (0: skip).
+        #[arg(long, default_value_t = 1000)]
+        ws_many: usize,
+        #[arg(long, default_value_t = 60)]
+        bo_iterations: usize,
+        /// Set-cover time limit per run, seconds.
+        #[arg(long, default_value_t = 30.0)]
+        cover_time_limit: f64,
+    },
     /// Times BO refinement on the rabbit (or a built-in part): per refined pose, per objective
     /// evaluation, and the optimiser's own overhead.
     Refine {
@@ -481,6 +504,48 @@ fn coverage(args: &CoverageArgs) -> Result<()> {
 
 fn bench(cmd: &BenchCommand) -> Result<()> {
     match cmd {
+        BenchCommand::Table1 {
+            objects,
+            runs,
+            out,
+            ceiling_samples,
+            ws_many,
+            bo_iterations,
+            cover_time_limit,
+        } => {
+            use std::io::IsTerminal;
+            if *runs == 0 {
+                bail!("--runs must be at least 1");
+            }
+            let list = viewplan::bench::read_manifest(objects)?;
+            let opts = viewplan::bench::TableOptions {
+                runs: *runs,
+                ceiling_samples: *ceiling_samples,
+                ws_many: *ws_many,
+                bo_iterations: *bo_iterations,
+                cover_time_limit: *cover_time_limit,
+            };
+            let bars = Bars {
+                enabled: std::io::stdout().is_terminal(),
+                bar: std::sync::Mutex::new(None),
+            };
+            let table = viewplan::bench::table1(&list, &opts, &bars)?;
+            let md = table.markdown();
+            println!("{md}");
+            if let Some(dir) = out {
+                let mut json = serde_json::to_vec_pretty(&table)?;
+                json.push(b'\n');
+                for (name, bytes) in [
+                    ("table1.md", md.into_bytes()),
+                    ("table1.csv", table.csv().into_bytes()),
+                    ("table1.json", json),
+                ] {
+                    viewplan::io::write_atomic(&dir.join(name), &bytes)?;
+                }
+                println!("wrote {}/{{table1.md, table1.csv, table1.json}}", dir.display());
+            }
+            Ok(())
+        }
         BenchCommand::Refine {
             ipcs,
             seed,

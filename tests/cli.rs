@@ -230,3 +230,102 @@ fn coverage_writes_json_atomically() {
     };
     assert_eq!(line(&first), line(&second));
 }
+
+#[test]
+fn table1_harness_equals_separate_plan_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let manifest = dir.path().join("m.toml");
+    std::fs::write(
+        &manifest,
+        "[[object]]\nname = \"gear\"\nexample = \"gear\"\nipcs = 10\n\n[[object]]\nname = \"box\"\nexample = \"parallelepiped\"\nipcs = 8\n",
+    )
+    .unwrap();
+    let out = dir.path().join("t1");
+    let o = viewplan(&[
+        "bench",
+        "table1",
+        "--objects",
+        manifest.to_str().unwrap(),
+        "--runs",
+        "1",
+        "--ceiling-samples",
+        "50",
+        "--ws-many",
+        "0",
+        "--bo-iterations",
+        "6",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let table: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("table1.json")).unwrap()).unwrap();
+    assert!(std::fs::read_to_string(out.join("table1.md"))
+        .unwrap()
+        .contains("| gear | 10 |"));
+    assert!(
+        std::fs::read_to_string(out.join("table1.csv"))
+            .unwrap()
+            .lines()
+            .count()
+            >= 7
+    );
+    for (name, example, ipcs) in [("gear", "gear", "10"), ("box", "parallelepiped", "8")] {
+        for method in ["bc", "ws", "bo"] {
+            let plan_dir = dir.path().join(format!("{name}-{method}"));
+            let o = viewplan(&[
+                "plan",
+                "--example",
+                example,
+                "--ipcs",
+                ipcs,
+                "--seed",
+                "0",
+                "--method",
+                method,
+                "--bo-iterations",
+                "6",
+                "--cover-time-limit",
+                "30",
+                "--out",
+                plan_dir.to_str().unwrap(),
+            ]);
+            assert!(o.status.success());
+            let doc: serde_json::Value =
+                serde_json::from_slice(&std::fs::read(plan_dir.join("plan.json")).unwrap()).unwrap();
+            let run = table["runs"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|r| r["object"] == name && r["method"].as_str().unwrap().eq_ignore_ascii_case(method))
+                .unwrap_or_else(|| panic!("{name} {method} in the table"));
+            assert_eq!(run["ofips"], doc["totals"]["ofips"], "{name} {method}");
+            assert_eq!(
+                run["coverage_count"], doc["totals"]["coverage"]["count"],
+                "{name} {method}"
+            );
+            assert_eq!(run["unfeasible"], doc["totals"]["unfeasible"], "{name} {method}");
+        }
+    }
+}
+
+#[test]
+fn table1_manifest_errors_are_clear() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |text: &str| {
+        let m = dir.path().join("m.toml");
+        std::fs::write(&m, text).unwrap();
+        let o = viewplan(&["bench", "table1", "--objects", m.to_str().unwrap(), "--runs", "1"]);
+        assert!(!o.status.success());
+        String::from_utf8_lossy(&o.stderr).to_string()
+    };
+    let e = run("[[object]]\nname = \"a\"\nexample = \"gear\"\nipcs = 5\ncolour = 3\n");
+    assert!(e.contains("colour") && e.contains("line 5"), "{e}");
+    let e = run("[[object]]\nname = \"a\"\nfile = \"nope.stl\"\nipcs = 5\n");
+    assert!(
+        e.contains("object[0] `a`") && e.contains("nope.stl") && e.contains("cannot read"),
+        "{e}"
+    );
+    let e = run("[[object]]\nname = \"a\"\nexample = \"gear\"\nunits = \"furlong\"\nipcs = 5\n");
+    assert!(e.contains("furlong") && e.contains("line 4"), "{e}");
+}
