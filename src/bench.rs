@@ -195,6 +195,8 @@ pub enum TableMethod {
     Bo,
     /// WS with this many configurations.
     WsMany(usize),
+    /// BO with the partial cover: the fewest poses reaching this coverage (‰).
+    BoTarget(u32),
 }
 
 impl std::fmt::Display for TableMethod {
@@ -204,6 +206,7 @@ impl std::fmt::Display for TableMethod {
             TableMethod::Ws => f.write_str("WS"),
             TableMethod::Bo => f.write_str("BO"),
             TableMethod::WsMany(n) => write!(f, "WS-{n}"),
+            TableMethod::BoTarget(p) => write!(f, "BO-{}%", *p as f64 / 10.0),
         }
     }
 }
@@ -235,6 +238,8 @@ pub struct TableOptions {
     pub ws_many: usize,
     pub bo_iterations: usize,
     pub cover_time_limit: f64,
+    /// An extra BO column with the partial cover at this target share (e.g. 0.995).
+    pub coverage_target: Option<f64>,
 }
 
 /// The same plan `viewplan plan` makes with these settings.
@@ -251,6 +256,7 @@ pub fn table_plan(
         TableMethod::Ws => (Method::Ws, None),
         TableMethod::Bo => (Method::Bo, None),
         TableMethod::WsMany(n) => (Method::Ws, Some(n)),
+        TableMethod::BoTarget(_) => (Method::Bo, None),
     };
     let inputs = crate::plan::PlanInputs {
         surface: surface.clone(),
@@ -274,6 +280,10 @@ pub fn table_plan(
         cover: crate::cover::CoverOptions {
             time_limit: opts.cover_time_limit,
             exact: true,
+            coverage_target: match method {
+                TableMethod::BoTarget(permille) => Some(permille as f64 / 1000.0),
+                _ => None,
+            },
         },
     };
     crate::plan::run(inputs, &options, &crate::plan::Quiet)
@@ -326,6 +336,7 @@ pub struct Table1 {
     pub options_runs: usize,
     pub ceiling_samples: usize,
     pub ws_many: usize,
+    pub coverage_target: Option<f64>,
     pub seconds: f64,
 }
 
@@ -340,6 +351,9 @@ pub fn table1(
     let mut methods = vec![TableMethod::Bc, TableMethod::Ws, TableMethod::Bo];
     if opts.ws_many > 0 {
         methods.push(TableMethod::WsMany(opts.ws_many));
+    }
+    if let Some(t) = opts.coverage_target {
+        methods.push(TableMethod::BoTarget((t * 1000.0).round() as u32));
     }
     let mut jobs: Vec<(usize, TableMethod, u64)> = Vec::new();
     for o in 0..objects.len() {
@@ -399,6 +413,7 @@ pub fn table1(
         options_runs: opts.runs,
         ceiling_samples: opts.ceiling_samples,
         ws_many: opts.ws_many,
+        coverage_target: opts.coverage_target,
         seconds: t0.elapsed().as_secs_f64(),
     })
 }
@@ -442,6 +457,9 @@ impl Table1 {
         let mut m = vec![TableMethod::Bc, TableMethod::Ws, TableMethod::Bo];
         if self.ws_many > 0 {
             m.push(TableMethod::WsMany(self.ws_many));
+        }
+        if let Some(t) = self.coverage_target {
+            m.push(TableMethod::BoTarget((t * 1000.0).round() as u32));
         }
         m
     }

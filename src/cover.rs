@@ -22,6 +22,10 @@ pub struct CoverOptions {
     pub time_limit: f64,
     /// Solve the ILP (false: greedy only).
     pub exact: bool,
+    /// `None`: cover every face some pose sees (DESIGN.md §7). `Some(t)`: the fewest poses
+    /// that together see at least the share `t` of the inspectable faces (a partial cover;
+    /// capped at what the poses can see at all).
+    pub coverage_target: Option<f64>,
 }
 
 impl Default for CoverOptions {
@@ -29,6 +33,7 @@ impl Default for CoverOptions {
         CoverOptions {
             time_limit: 60.0,
             exact: true,
+            coverage_target: None,
         }
     }
 }
@@ -171,6 +176,9 @@ pub fn solve(matrix: &VisibilityMatrix, inspectable: &BitColumn, opts: &CoverOpt
         }
     }
     let rows = rows_of(matrix, &faces);
+    if let Some(target) = opts.coverage_target {
+        return solve_partial(rows, uncoverable, inspectable.count(), target, n, opts, t0);
+    }
     let (unique_rows, reduced) = reduce_rows(&rows);
     let mut greedy_cover = greedy(&reduced, n);
     let mut sol = CoverSolution {
@@ -218,6 +226,176 @@ pub fn solve(matrix: &VisibilityMatrix, inspectable: &BitColumn, opts: &CoverOpt
     sol.chosen.sort_unstable();
     let k = sol.chosen.len() as f64;
     // The cover size is an integer: any lower bound rounds up.
+    let bound = (sol.dual_bound - 1e-6).ceil().max(0.0);
+    sol.gap = if k > 0.0 { ((k - bound) / k).max(0.0) } else { 0.0 };
+    greedy_cover.sort_unstable();
+    sol.greedy = greedy_cover;
+    sol.seconds = t0.elapsed().as_secs_f64();
+    sol
+}
+
+/// The partial cover: `min Σ x_j` s.t. `Σ_r w_r·y_r ≥ required`, `y_r ≤ Σ_{j sees r} x_j`,
+/// `0 ≤ y_r ≤ 1`, `x_j ∈ {0, 1}`, over the merged rows `r` (weight `w_r` = faces merged).
+/// Dominated rows cannot be dropped here: every face counts towards the target.
+fn solve_partial(
+    rows: Vec<BitColumn>,
+    uncoverable: Vec<usize>,
+    inspectable: usize,
+    target: f64,
+    n: usize,
+    opts: &CoverOptions,
+    t0: Instant,
+) -> CoverSolution {
+    use highs::{HighsModelStatus, RowProblem, Sense};
+    let coverable = rows.len();
+    let mut weights: HashMap<BitColumn, usize> = HashMap::new();
+    let mut order: Vec<BitColumn> = Vec::new();
+    for r in rows {
+        let e = weights.entry(r.clone()).or_insert(0);
+        if *e == 0 {
+            order.push(r);
+        }
+        *e += 1;
+    }
+    let required = ((target.clamp(0.0, 1.0) * inspectable as f64).ceil() as usize).min(coverable);
+    // Greedy: the pose adding the most uncovered weight, until the target is met.
+    let mut covered = vec![false; order.len()];
+    let mut have = 0;
+    let mut greedy_cover = Vec::new();
+    while have < required {
+        let (best, gain) = (0..n)
+            .map(|p| {
+                (
+                    p,
+                    order
+                        .iter()
+                        .enumerate()
+                        .filter(|(r, row)| !covered[*r] && row.get(p))
+                        .map(|(_, row)| weights[row])
+                        .sum::<usize>(),
+                )
+            })
+            .max_by(|a, b| a.1.cmp(&b.1).then(b.0.cmp(&a.0)))
+            .expect("poses");
+        if gain == 0 {
+            break;
+        }
+        for (r, row) in order.iter().enumerate() {
+            if row.get(best) && !covered[r] {
+                covered[r] = true;
+                have += weights[row];
+            }
+        }
+        greedy_cover.push(best);
+    }
+    let mut sol = CoverSolution {
+        chosen: Vec::new(),
+        status: CoverStatus::Empty,
+        lp_bound: 0.0,
+        dual_bound: 0.0,
+        gap: 0.0,
+        greedy: Vec::new(),
+        uncoverable,
+        rows: coverable,
+        unique_rows: order.len(),
+        reduced_rows: order.len(),
+        seconds: 0.0,
+    };
+    if required == 0 {
+        sol.seconds = t0.elapsed().as_secs_f64();
+        return sol;
+    }
+    let build = |integer: bool| {
+        let mut pb = RowProblem::default();
+        let x: Vec<_> = (0..n)
+            .map(|_| {
+                if integer {
+                    pb.add_integer_column(1.0, 0.0..=1.0)
+                } else {
+                    pb.add_column(1.0, 0.0..=1.0)
+                }
+            })
+            .collect();
+        let y: Vec<_> = order.iter().map(|_| pb.add_column(0.0, 0.0..=1.0)).collect();
+        for (r, row) in order.iter().enumerate() {
+            let mut f: Vec<(highs::Col, f64)> = vec![(y[r], 1.0)];
+            f.extend(row.ones().map(|p| (x[p], -1.0)));
+            pb.add_row(..=0.0, f);
+        }
+        pb.add_row(
+            required as f64..,
+            y.iter().zip(&order).map(|(c, row)| (*c, weights[row] as f64)),
+        );
+        let mut model = pb.optimise(Sense::Minimise);
+        model.make_quiet();
+        model.set_option("threads", 1);
+        model.set_option("random_seed", 0);
+        model.set_option("mip_rel_gap", 0.0);
+        model.set_option(
+            "time_limit",
+            (opts.time_limit - t0.elapsed().as_secs_f64()).max(1.0),
+        );
+        model
+    };
+    if let Ok(lp) = build(false).try_solve() {
+        if lp.status() == HighsModelStatus::Optimal {
+            sol.lp_bound = lp.objective_value();
+        }
+    }
+    sol.dual_bound = sol.lp_bound;
+    let mut ilp_done = false;
+    if opts.exact {
+        let mut model = build(true);
+        let mut warm = vec![0.0; n + order.len()];
+        for &p in &greedy_cover {
+            warm[p] = 1.0;
+        }
+        for (r, row) in order.iter().enumerate() {
+            if greedy_cover.iter().any(|&p| row.get(p)) {
+                warm[n + r] = 1.0;
+            }
+        }
+        let _ = model.try_set_solution(Some(&warm), None, None, None);
+        if let Ok(solved) = model.try_solve() {
+            let status = solved.status();
+            if status == HighsModelStatus::Optimal || status == HighsModelStatus::ReachedTimeLimit {
+                let cols = solved.get_solution().columns().to_vec();
+                let chosen: Vec<usize> = (0..n).filter(|&p| cols[p] > 0.5).collect();
+                let got: usize = order
+                    .iter()
+                    .filter(|row| chosen.iter().any(|&p| row.get(p)))
+                    .map(|row| weights[row])
+                    .sum();
+                if got >= required {
+                    ilp_done = true;
+                    sol.chosen = chosen;
+                    sol.status = if status == HighsModelStatus::Optimal {
+                        CoverStatus::Optimal
+                    } else {
+                        CoverStatus::TimeLimit
+                    };
+                    sol.dual_bound = if status == HighsModelStatus::Optimal {
+                        sol.chosen.len() as f64
+                    } else {
+                        solved
+                            .double_info_value(c"mip_dual_bound")
+                            .unwrap_or(0.0)
+                            .max(sol.lp_bound)
+                    };
+                }
+            }
+        }
+    }
+    if !ilp_done {
+        sol.chosen = greedy_cover.clone();
+        sol.status = if opts.exact {
+            CoverStatus::GreedyFallback
+        } else {
+            CoverStatus::Greedy
+        };
+    }
+    sol.chosen.sort_unstable();
+    let k = sol.chosen.len() as f64;
     let bound = (sol.dual_bound - 1e-6).ceil().max(0.0);
     sol.gap = if k > 0.0 { ((k - bound) / k).max(0.0) } else { 0.0 };
     greedy_cover.sort_unstable();
@@ -342,6 +520,59 @@ mod tests {
             assert!(best <= sol.greedy.len(), "optimum ≤ greedy");
             assert!(covers(&rows, &sol.greedy));
             assert_eq!(sol.gap, 0.0);
+        }
+    }
+
+    #[test]
+    fn partial_cover_is_optimal_against_brute_force() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(8);
+        for trial in 0..20 {
+            let n = rng.random_range(3..=12);
+            let faces = rng.random_range(10..50);
+            let cols: Vec<BitColumn> = (0..n)
+                .map(|_| {
+                    let mut c = BitColumn::new(faces);
+                    for f in 0..faces {
+                        if rng.random_bool(0.2) {
+                            c.set(f);
+                        }
+                    }
+                    c
+                })
+                .collect();
+            let m = VisibilityMatrix::from_columns(faces, cols.clone());
+            let all = BitColumn::from_fn(faces, |_| true);
+            let target = rng.random_range(0.3..0.9);
+            let opts = CoverOptions {
+                coverage_target: Some(target),
+                ..CoverOptions::default()
+            };
+            let sol = solve(&m, &all, &opts);
+            let coverable = m.union_all().count();
+            let required = ((target * faces as f64).ceil() as usize).min(coverable);
+            let seen = |mask: u32| {
+                let mut u = BitColumn::new(faces);
+                for (p, c) in cols.iter().enumerate() {
+                    if mask >> p & 1 == 1 {
+                        u.union_with(c);
+                    }
+                }
+                u.count()
+            };
+            let best = (0u32..1 << n)
+                .filter(|&mk| seen(mk) >= required)
+                .map(|mk| mk.count_ones() as usize)
+                .min()
+                .unwrap();
+            let mask: u32 = sol.chosen.iter().map(|&p| 1u32 << p).sum();
+            assert!(seen(mask) >= required, "trial {trial}: target met");
+            assert_eq!(sol.status, CoverStatus::Optimal);
+            assert_eq!(
+                sol.chosen.len(),
+                best,
+                "trial {trial}: partial ILP vs brute force"
+            );
+            assert!(sol.lp_bound <= best as f64 + 1e-9 && best <= sol.greedy.len());
         }
     }
 

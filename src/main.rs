@@ -189,6 +189,10 @@ struct PlanArgs {
     /// Time limit of the exact set cover (HiGHS), seconds.
     #[arg(long, default_value_t = 60.0)]
     cover_time_limit: f64,
+    /// Instead of covering every face some pose sees, choose the fewest poses that see at
+    /// least this share (0–1) of the inspectable faces, e.g. 0.995.
+    #[arg(long)]
+    coverage_target: Option<f64>,
     /// Output folder (replaced as a whole when the plan is complete).
     #[arg(long)]
     out: PathBuf,
@@ -251,6 +255,9 @@ enum BenchCommand {
         /// Set-cover time limit per run, seconds.
         #[arg(long, default_value_t = 30.0)]
         cover_time_limit: f64,
+        /// Adds a BO column with the partial cover at this coverage share (e.g. 0.995).
+        #[arg(long)]
+        coverage_target: Option<f64>,
     },
     /// Times BO refinement on the rabbit (or a built-in part): per refined pose, per objective
     /// evaluation, and the optimiser's own overhead.
@@ -512,6 +519,7 @@ fn bench(cmd: &BenchCommand) -> Result<()> {
             ws_many,
             bo_iterations,
             cover_time_limit,
+            coverage_target,
         } => {
             use std::io::IsTerminal;
             if *runs == 0 {
@@ -524,6 +532,7 @@ fn bench(cmd: &BenchCommand) -> Result<()> {
                 ws_many: *ws_many,
                 bo_iterations: *bo_iterations,
                 cover_time_limit: *cover_time_limit,
+                coverage_target: *coverage_target,
             };
             let bars = Bars {
                 enabled: std::io::stdout().is_terminal(),
@@ -713,8 +722,14 @@ fn plan(args: &PlanArgs) -> Result<()> {
         cover: viewplan::cover::CoverOptions {
             time_limit: args.cover_time_limit,
             exact: true,
+            coverage_target: args.coverage_target,
         },
     };
+    if let Some(t) = args.coverage_target {
+        if !(t > 0.0 && t <= 1.0) {
+            bail!("--coverage-target must lie in (0, 1], e.g. 0.995; got {t}");
+        }
+    }
     let inputs = args.planning.inputs(&args.mesh)?;
     let bars = Bars {
         enabled: std::io::stdout().is_terminal(),

@@ -652,6 +652,7 @@ impl Plan {
             "bo_iterations": o.bo.iterations,
             "bo_initial_random": o.bo.initial_random,
             "cover_time_limit": self.options.cover.time_limit,
+            "coverage_target": self.options.cover.coverage_target,
         });
         let c = &self.cover;
         let totals = serde_json::json!({
