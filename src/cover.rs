@@ -180,7 +180,7 @@ pub fn solve(matrix: &VisibilityMatrix, inspectable: &BitColumn, opts: &CoverOpt
         return solve_partial(rows, uncoverable, inspectable.count(), target, n, opts, t0);
     }
     let (unique_rows, reduced) = reduce_rows(&rows);
-    let mut greedy_cover = greedy(&reduced, n);
+    let greedy_cover = greedy(&reduced, n);
     let mut sol = CoverSolution {
         chosen: Vec::new(),
         status: CoverStatus::Empty,
@@ -223,6 +223,12 @@ pub fn solve(matrix: &VisibilityMatrix, inspectable: &BitColumn, opts: &CoverOpt
         sol.chosen = greedy_cover.clone();
         sol.status = CoverStatus::Greedy;
     }
+    finish(sol, greedy_cover, t0)
+}
+
+/// Sorts the covers, computes the gap against the (integer-rounded) lower bound, stamps the
+/// time.
+fn finish(mut sol: CoverSolution, mut greedy_cover: Vec<usize>, t0: Instant) -> CoverSolution {
     sol.chosen.sort_unstable();
     let k = sol.chosen.len() as f64;
     // The cover size is an integer: any lower bound rounds up.
@@ -394,14 +400,7 @@ fn solve_partial(
             CoverStatus::Greedy
         };
     }
-    sol.chosen.sort_unstable();
-    let k = sol.chosen.len() as f64;
-    let bound = (sol.dual_bound - 1e-6).ceil().max(0.0);
-    sol.gap = if k > 0.0 { ((k - bound) / k).max(0.0) } else { 0.0 };
-    greedy_cover.sort_unstable();
-    sol.greedy = greedy_cover;
-    sol.seconds = t0.elapsed().as_secs_f64();
-    sol
+    finish(sol, greedy_cover, t0)
 }
 
 fn covers(rows: &[BitColumn], chosen: &[usize]) -> bool {

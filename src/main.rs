@@ -560,20 +560,7 @@ fn bench(cmd: &BenchCommand) -> Result<()> {
             seed,
             iterations,
         } => {
-            let surface = match viewplan::bench::shared_path("meshes/classic/stanford_bunny.obj") {
-                Some(p) => Surface::load_file(
-                    &p,
-                    &MeshOptions {
-                        units: Units::M,
-                        up: UpAxis::PosY,
-                        scale: 1.0,
-                    },
-                )?,
-                None => {
-                    eprintln!("../shared is absent: timing the built-in gear instead of the rabbit");
-                    Surface::load(&MeshInput::Example("gear".into()), &MeshOptions::default())?
-                }
-            };
+            let surface = viewplan::bench::rabbit_or_blob()?;
             let inputs = viewplan::plan::PlanInputs {
                 surface,
                 sensor: Sensor::default(),
