@@ -132,6 +132,10 @@ struct RefineMethodArgs {
     /// WS: number of configurations (default: as many as IPCs).
     #[arg(long)]
     ws_count: Option<usize>,
+    /// BO: start from the BC point only, as the paper (by default the best bounded IK fit is
+    /// probed second).
+    #[arg(long)]
+    bc_start_only: bool,
 }
 
 impl RefineMethodArgs {
@@ -160,6 +164,7 @@ impl RefineMethodArgs {
                 ..Default::default()
             },
             ws_count: self.ws_count,
+            probe_bounded_fit: !self.bc_start_only,
             seed,
         })
     }

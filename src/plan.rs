@@ -651,6 +651,7 @@ impl Plan {
             "objective_weights": o.weights,
             "bo_iterations": o.bo.iterations,
             "bo_initial_random": o.bo.initial_random,
+            "bo_probe_bounded_fit": o.probe_bounded_fit,
             "cover_time_limit": self.options.cover.time_limit,
             "coverage_target": self.options.cover.coverage_target,
         });

@@ -183,6 +183,8 @@ pub struct RefineOptions {
     /// WS: number of configurations (`None`: as many as candidates).
     pub ws_count: Option<usize>,
     pub seed: u64,
+    /// BO: also probe the best bounded IK fit right after the BC point.
+    pub probe_bounded_fit: bool,
 }
 
 impl Default for RefineOptions {
@@ -193,6 +195,7 @@ impl Default for RefineOptions {
             bo: BoOptions::default(),
             ws_count: None,
             seed: 0,
+            probe_bounded_fit: true,
         }
     }
 }
@@ -385,7 +388,14 @@ pub fn refine_with_progress(
                     }
                     o.f
                 };
-                let r = maximize(&mut f, &limits, std::slice::from_ref(&w0), &bo);
+                // First probes: the BC point (the paper's start), then the best bounded IK fit
+                // — the closest view the limits allow, which the clamp of the unbounded
+                // solution can miss by far on a many-joint arm.
+                let mut first = vec![w0.clone()];
+                if opts.probe_bounded_fit && k.bounded.q != w0 {
+                    first.push(k.bounded.q.clone());
+                }
+                let r = maximize(&mut f, &limits, &first, &bo);
                 evaluations += r.history.len();
                 let (after, col) = eval(&r.best_x);
                 objective_seconds += objective_time.get();
