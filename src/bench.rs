@@ -240,6 +240,8 @@ pub struct TableOptions {
     pub cover_time_limit: f64,
     /// An extra BO column with the partial cover at this target share (e.g. 0.995).
     pub coverage_target: Option<f64>,
+    /// BO probes the best bounded IK fit after the BC point (false: the paper's start only).
+    pub probe_bounded_fit: bool,
 }
 
 /// The same plan `viewplan plan` makes with these settings.
@@ -271,6 +273,7 @@ pub fn table_plan(
             method: m,
             ws_count,
             seed,
+            probe_bounded_fit: opts.probe_bounded_fit,
             bo: crate::bayesopt::BoOptions {
                 iterations: opts.bo_iterations,
                 ..Default::default()

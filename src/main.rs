@@ -263,6 +263,9 @@ enum BenchCommand {
         /// Adds a BO column with the partial cover at this coverage share (e.g. 0.995).
         #[arg(long)]
         coverage_target: Option<f64>,
+        /// BO starts from the BC point only, as the paper.
+        #[arg(long)]
+        bc_start_only: bool,
     },
     /// Times BO refinement on the rabbit (or a built-in part): per refined pose, per objective
     /// evaluation, and the optimiser's own overhead.
@@ -525,6 +528,7 @@ fn bench(cmd: &BenchCommand) -> Result<()> {
             bo_iterations,
             cover_time_limit,
             coverage_target,
+            bc_start_only,
         } => {
             use std::io::IsTerminal;
             if *runs == 0 {
@@ -538,6 +542,7 @@ fn bench(cmd: &BenchCommand) -> Result<()> {
                 bo_iterations: *bo_iterations,
                 cover_time_limit: *cover_time_limit,
                 coverage_target: *coverage_target,
+                probe_bounded_fit: !*bc_start_only,
             };
             let bars = Bars {
                 enabled: std::io::stdout().is_terminal(),
