@@ -734,15 +734,7 @@ fn plan(args: &PlanArgs) -> Result<()> {
     };
     let mut plan = viewplan::plan::run(inputs, &options, &bars)?;
     viewplan::plan::Progress::start(&bars, "report", 1);
-    let t = std::time::Instant::now();
-    let files = viewplan::report::plan_files(&plan)?;
-    plan.times.report = t.elapsed().as_secs_f64();
-    // The report's own time goes into plan.json too.
-    let files = if plan.times.report > 0.0 {
-        viewplan::report::plan_files(&plan)?
-    } else {
-        files
-    };
+    let files = viewplan::report::plan_files(&mut plan)?;
     viewplan::plan::write_dir_atomically(&args.out, &files)?;
     viewplan::plan::Progress::finish(&bars);
     let ws = plan.workspace();

@@ -375,8 +375,10 @@ pub fn table(rows: &[(&str, String)]) -> String {
 }
 
 /// The four output files of a plan: `plan.json`, `coverage.ply`, `coverage.glb`,
-/// `report.html`, as (name, bytes).
-pub fn plan_files(plan: &crate::plan::Plan) -> anyhow::Result<Vec<(&'static str, Vec<u8>)>> {
+/// `report.html`, as (name, bytes). The meshes and the report are rendered first so that
+/// their time (`times.report`) is in plan.json.
+pub fn plan_files(plan: &mut crate::plan::Plan) -> anyhow::Result<Vec<(&'static str, Vec<u8>)>> {
+    let t = std::time::Instant::now();
     let ws = plan.workspace();
     let s = &ws.surface;
     let hits = plan.face_hits();
@@ -386,11 +388,12 @@ pub fn plan_files(plan: &crate::plan::Plan) -> anyhow::Result<Vec<(&'static str,
         .iter()
         .map(|&k| plan.refinement.pool.camera_in_object[k])
         .collect();
-    let mut json = serde_json::to_vec_pretty(&plan.document())?;
-    json.push(b'\n');
     let ply = coverage_ply(s, &colors);
     let glb = coverage_glb(s, &colors, &ws.sensor, &poses);
     let html = report_html(plan, &colors);
+    plan.times.report = t.elapsed().as_secs_f64();
+    let mut json = serde_json::to_vec_pretty(&plan.document())?;
+    json.push(b'\n');
     Ok(vec![
         ("plan.json", json),
         ("coverage.ply", ply),
