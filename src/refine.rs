@@ -353,7 +353,11 @@ pub fn refine_with_progress(
                 uncovered.subtract(&covered);
                 let w0 = chain.clamp(&k.q);
                 let mut colliding = 0;
-                let mut best_col: Option<(f64, BitColumn)> = None;
+                // The objective of the first evaluation (the BC point, probed first) and the
+                // objective and column of the best collision-free one: the optimiser's own
+                // evaluations, not recomputed afterwards.
+                let mut first_objective: Option<Objective> = None;
+                let mut best: Option<(Objective, BitColumn)> = None;
                 let objective_time = std::cell::Cell::new(0.0);
                 let eval = |w: &[f64]| -> (Objective, Option<BitColumn>) {
                     let t = Instant::now();
@@ -371,19 +375,20 @@ pub fn refine_with_progress(
                     objective_time.set(objective_time.get() + t.elapsed().as_secs_f64());
                     out
                 };
-                let (before, _) = eval(&w0);
                 let bo = BoOptions {
                     seed: opts.seed.wrapping_mul(1_000_003).wrapping_add(j as u64),
                     ..opts.bo
                 };
                 let mut f = |w: &[f64]| {
                     let (o, col) = eval(w);
+                    first_objective.get_or_insert(o);
                     if o.collides {
                         colliding += 1;
                     }
+                    // Strictly greater, as the optimiser's own best: the same evaluation.
                     if let Some(c) = col {
-                        if best_col.as_ref().is_none_or(|(v, _)| o.f > *v) {
-                            best_col = Some((o.f, c));
+                        if best.as_ref().is_none_or(|(b, _)| o.f > b.f) {
+                            best = Some((o, c));
                         }
                     }
                     o.f
@@ -397,8 +402,13 @@ pub fn refine_with_progress(
                 }
                 let r = maximize(&mut f, &limits, &first, &bo);
                 evaluations += r.history.len();
-                let (after, col) = eval(&r.best_x);
                 objective_seconds += objective_time.get();
+                let before = first_objective.unwrap_or(COLLIDING);
+                // A colliding best means no evaluation was collision-free.
+                let (after, col) = match best {
+                    Some((o, c)) => (o, Some(c)),
+                    None => (COLLIDING, None),
+                };
                 let is_dropped = after.collides;
                 refined.push(RefinedPose {
                     candidate: j,
