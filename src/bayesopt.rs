@@ -424,11 +424,13 @@ pub fn maximize(
             .map(|&k| (x[k] - bounds[k][0]) / (bounds[k][1] - bounds[k][0]))
             .collect()
     };
+    // Held (zero-width) dimensions keep the first probe's value, or the lower bound.
+    let template: Vec<f64> = match first.first() {
+        Some(p) => clamp_full(p),
+        None => bounds.iter().map(|b| b[0]).collect(),
+    };
     let from_sub = |s: &[f64]| -> Vec<f64> {
-        let mut x: Vec<f64> = bounds.iter().map(|b| b[0]).collect();
-        if let Some(b) = result_best_template(first, bounds) {
-            x = b;
-        }
+        let mut x = template.clone();
         for (i, &k) in free.iter().enumerate() {
             x[k] = s[i];
         }
@@ -519,16 +521,6 @@ pub fn maximize(
         }
     }
     result
-}
-
-/// Values for held (zero-width) dimensions: the first probe's, or the lower bound.
-fn result_best_template(first: &[Vec<f64>], bounds: &[[f64; 2]]) -> Option<Vec<f64>> {
-    first.first().map(|p| {
-        p.iter()
-            .zip(bounds)
-            .map(|(v, [lo, hi])| v.clamp(*lo, *hi))
-            .collect()
-    })
 }
 
 /// Seeded uniform random search with `n` evaluations (the baseline BO must beat).
