@@ -132,8 +132,14 @@ pub fn reduce_rows(rows: &[BitColumn]) -> (usize, Vec<BitColumn>) {
 /// Greedy set cover: repeatedly take the pose that covers the most uncovered rows (ties:
 /// the lowest index). Returns the poses in the order taken.
 pub fn greedy(rows: &[BitColumn], poses: usize) -> Vec<usize> {
+    greedy_weighted(rows, &vec![1; rows.len()], poses, rows.len())
+}
+
+/// Greedy partial cover: repeatedly take the pose adding the most uncovered row weight (ties:
+/// the lowest index) until the covered weight reaches `required` or no pose adds any.
+fn greedy_weighted(rows: &[BitColumn], weights: &[usize], poses: usize, required: usize) -> Vec<usize> {
     let mut covered = vec![false; rows.len()];
-    let mut left = rows.len();
+    let mut have = 0;
     // Rows of each pose.
     let mut by_pose: Vec<Vec<usize>> = vec![Vec::new(); poses];
     for (r, row) in rows.iter().enumerate() {
@@ -142,9 +148,18 @@ pub fn greedy(rows: &[BitColumn], poses: usize) -> Vec<usize> {
         }
     }
     let mut chosen = Vec::new();
-    while left > 0 {
+    while have < required {
         let (best, gain) = (0..poses)
-            .map(|p| (p, by_pose[p].iter().filter(|&&r| !covered[r]).count()))
+            .map(|p| {
+                (
+                    p,
+                    by_pose[p]
+                        .iter()
+                        .filter(|&&r| !covered[r])
+                        .map(|&r| weights[r])
+                        .sum::<usize>(),
+                )
+            })
             .max_by(|a, b| a.1.cmp(&b.1).then(b.0.cmp(&a.0)))
             .expect("at least one pose");
         if gain == 0 {
@@ -153,12 +168,22 @@ pub fn greedy(rows: &[BitColumn], poses: usize) -> Vec<usize> {
         for &r in &by_pose[best] {
             if !covered[r] {
                 covered[r] = true;
-                left -= 1;
+                have += weights[r];
             }
         }
         chosen.push(best);
     }
     chosen
+}
+
+/// The options every HiGHS solve here uses: quiet, one thread and a fixed seed (the same
+/// cover every run), proven optimality, and the given time limit.
+fn configure(model: &mut highs::Model, time_limit: f64) {
+    model.make_quiet();
+    model.set_option("time_limit", time_limit);
+    model.set_option("threads", 1);
+    model.set_option("random_seed", 0);
+    model.set_option("mip_rel_gap", 0.0);
 }
 
 /// Solves the set cover of the inspectable faces (`inspectable`) by the poses of `matrix`.
@@ -254,46 +279,22 @@ fn solve_partial(
 ) -> CoverSolution {
     use highs::{HighsModelStatus, RowProblem, Sense};
     let coverable = rows.len();
-    let mut weights: HashMap<BitColumn, usize> = HashMap::new();
+    // Merge identical rows; each merged row weighs the number of faces it stands for.
+    let mut index: HashMap<BitColumn, usize> = HashMap::new();
     let mut order: Vec<BitColumn> = Vec::new();
+    let mut weights: Vec<usize> = Vec::new();
     for r in rows {
-        let e = weights.entry(r.clone()).or_insert(0);
-        if *e == 0 {
-            order.push(r);
-        }
-        *e += 1;
-    }
-    let required = ((target.clamp(0.0, 1.0) * inspectable as f64).ceil() as usize).min(coverable);
-    // Greedy: the pose adding the most uncovered weight, until the target is met.
-    let mut covered = vec![false; order.len()];
-    let mut have = 0;
-    let mut greedy_cover = Vec::new();
-    while have < required {
-        let (best, gain) = (0..n)
-            .map(|p| {
-                (
-                    p,
-                    order
-                        .iter()
-                        .enumerate()
-                        .filter(|(r, row)| !covered[*r] && row.get(p))
-                        .map(|(_, row)| weights[row])
-                        .sum::<usize>(),
-                )
-            })
-            .max_by(|a, b| a.1.cmp(&b.1).then(b.0.cmp(&a.0)))
-            .expect("poses");
-        if gain == 0 {
-            break;
-        }
-        for (r, row) in order.iter().enumerate() {
-            if row.get(best) && !covered[r] {
-                covered[r] = true;
-                have += weights[row];
+        match index.get(&r) {
+            Some(&k) => weights[k] += 1,
+            None => {
+                index.insert(r.clone(), order.len());
+                order.push(r);
+                weights.push(1);
             }
         }
-        greedy_cover.push(best);
     }
+    let required = ((target.clamp(0.0, 1.0) * inspectable as f64).ceil() as usize).min(coverable);
+    let greedy_cover = greedy_weighted(&order, &weights, n, required);
     let mut sol = CoverSolution {
         chosen: Vec::new(),
         status: CoverStatus::Empty,
@@ -330,15 +331,11 @@ fn solve_partial(
         }
         pb.add_row(
             required as f64..,
-            y.iter().zip(&order).map(|(c, row)| (*c, weights[row] as f64)),
+            y.iter().zip(&weights).map(|(c, w)| (*c, *w as f64)),
         );
         let mut model = pb.optimise(Sense::Minimise);
-        model.make_quiet();
-        model.set_option("threads", 1);
-        model.set_option("random_seed", 0);
-        model.set_option("mip_rel_gap", 0.0);
-        model.set_option(
-            "time_limit",
+        configure(
+            &mut model,
             (opts.time_limit - t0.elapsed().as_secs_f64()).max(1.0),
         );
         model
@@ -369,8 +366,9 @@ fn solve_partial(
                 let chosen: Vec<usize> = (0..n).filter(|&p| cols[p] > 0.5).collect();
                 let got: usize = order
                     .iter()
-                    .filter(|row| chosen.iter().any(|&p| row.get(p)))
-                    .map(|row| weights[row])
+                    .zip(&weights)
+                    .filter(|(row, _)| chosen.iter().any(|&p| row.get(p)))
+                    .map(|(_, w)| w)
                     .sum();
                 if got >= required {
                     ilp_done = true;
@@ -433,12 +431,7 @@ fn solve_highs(
         }
     }
     let mut model = pb.optimise(Sense::Minimise);
-    model.make_quiet();
-    model.set_option("time_limit", time_limit.max(0.1));
-    // One thread and a fixed seed: the same cover every run.
-    model.set_option("threads", 1);
-    model.set_option("random_seed", 0);
-    model.set_option("mip_rel_gap", 0.0);
+    configure(&mut model, time_limit.max(0.1));
     if let Some(w) = warm {
         let mut cols = vec![0.0; poses];
         for &p in w {
