@@ -79,6 +79,25 @@ pub struct CoverSolution {
     pub seconds: f64,
 }
 
+impl CoverSolution {
+    /// No cover yet (status `Empty`), with the model's sizes.
+    fn unsolved(uncoverable: Vec<usize>, rows: usize, unique_rows: usize, reduced_rows: usize) -> Self {
+        CoverSolution {
+            chosen: Vec::new(),
+            status: CoverStatus::Empty,
+            lp_bound: 0.0,
+            dual_bound: 0.0,
+            gap: 0.0,
+            greedy: Vec::new(),
+            uncoverable,
+            rows,
+            unique_rows,
+            reduced_rows,
+            seconds: 0.0,
+        }
+    }
+}
+
 /// Per face, the set of poses that see it (bits over poses).
 fn rows_of(matrix: &VisibilityMatrix, faces: &[usize]) -> Vec<BitColumn> {
     let n = matrix.pose_count();
@@ -206,19 +225,7 @@ pub fn solve(matrix: &VisibilityMatrix, inspectable: &BitColumn, opts: &CoverOpt
     }
     let (unique_rows, reduced) = reduce_rows(&rows);
     let greedy_cover = greedy(&reduced, n);
-    let mut sol = CoverSolution {
-        chosen: Vec::new(),
-        status: CoverStatus::Empty,
-        lp_bound: 0.0,
-        dual_bound: 0.0,
-        gap: 0.0,
-        greedy: Vec::new(),
-        uncoverable,
-        rows: faces.len(),
-        unique_rows,
-        reduced_rows: reduced.len(),
-        seconds: 0.0,
-    };
+    let mut sol = CoverSolution::unsolved(uncoverable, faces.len(), unique_rows, reduced.len());
     if reduced.is_empty() {
         sol.seconds = t0.elapsed().as_secs_f64();
         return sol;
@@ -295,19 +302,7 @@ fn solve_partial(
     }
     let required = ((target.clamp(0.0, 1.0) * inspectable as f64).ceil() as usize).min(coverable);
     let greedy_cover = greedy_weighted(&order, &weights, n, required);
-    let mut sol = CoverSolution {
-        chosen: Vec::new(),
-        status: CoverStatus::Empty,
-        lp_bound: 0.0,
-        dual_bound: 0.0,
-        gap: 0.0,
-        greedy: Vec::new(),
-        uncoverable,
-        rows: coverable,
-        unique_rows: order.len(),
-        reduced_rows: order.len(),
-        seconds: 0.0,
-    };
+    let mut sol = CoverSolution::unsolved(uncoverable, coverable, order.len(), order.len());
     if required == 0 {
         sol.seconds = t0.elapsed().as_secs_f64();
         return sol;

@@ -124,7 +124,7 @@ fn a_run_that_fails_half_way_leaves_no_plan() {
     let cell = dir.path().join("cell.toml");
     std::fs::write(&cell, "[[body]]\nname = \"fixture\"\nmesh = \"fixture.stl\"\n").unwrap();
     let out = dir.path().join("plan-out");
-    let o = viewplan(&[
+    let failing_plan = [
         "plan",
         "--example",
         "gear",
@@ -134,7 +134,8 @@ fn a_run_that_fails_half_way_leaves_no_plan() {
         "8",
         "--out",
         out.to_str().unwrap(),
-    ]);
+    ];
+    let o = viewplan(&failing_plan);
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("fixture.stl") && err.contains("truncated"), "{err}");
@@ -143,17 +144,7 @@ fn a_run_that_fails_half_way_leaves_no_plan() {
     // An earlier plan in the same folder survives a failed run untouched.
     std::fs::create_dir_all(&out).unwrap();
     std::fs::write(out.join("plan.json"), b"{\"earlier\": true}").unwrap();
-    let o = viewplan(&[
-        "plan",
-        "--example",
-        "gear",
-        "--cell",
-        cell.to_str().unwrap(),
-        "--ipcs",
-        "8",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = viewplan(&failing_plan);
     assert!(!o.status.success());
     assert_eq!(
         std::fs::read(out.join("plan.json")).unwrap(),
