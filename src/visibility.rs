@@ -211,7 +211,11 @@ impl VisibilityMatrix {
 
     /// Faces seen by any pose.
     pub fn union_all(&self) -> BitColumn {
-        self.union((0..self.pose_count()).collect::<Vec<_>>().iter())
+        let mut u = BitColumn::new(self.faces);
+        for c in &self.columns {
+            u.union_with(c);
+        }
+        u
     }
 
     /// For each face, the number of poses that see it.
