@@ -1,0 +1,181 @@
+//! Arguments shared by several commands: where the part comes from, the cell and sensor with
+//! the candidate settings, and the refinement options — each turned into the library's types.
+
+use std::path::PathBuf;
+
+use anyhow::{bail, Result};
+use clap::{Args, ValueEnum};
+use viewplan::cell::Cell;
+use viewplan::mesh::{MeshOptions, Units, UpAxis};
+use viewplan::optim::BoOptions;
+use viewplan::pipeline::{PlanInputs, PlanOptions};
+use viewplan::refine::{Method, ObjectiveWeights, RefineOptions};
+use viewplan::sensor::Sensor;
+use viewplan::surface::{MeshInput, Surface};
+
+/// Where the part comes from and how to read it.
+#[derive(Args, Clone)]
+pub struct MeshArgs {
+    /// Mesh file: STL (ASCII or binary), OBJ or PLY (ASCII or binary).
+    #[arg(required_unless_present = "example", conflicts_with = "example")]
+    pub mesh: Option<PathBuf>,
+    /// A built-in example part instead of a file: parallelepiped, gear, hirth, bracket.
+    #[arg(long)]
+    pub example: Option<String>,
+    /// What one unit of the file is: mm, m or in.
+    #[arg(long, default_value = "mm")]
+    pub units: Units,
+    /// The file's axis that points up on the fixture: +x, -x, +y, -y, +z, -z.
+    #[arg(long, default_value = "+z", allow_hyphen_values = true)]
+    pub up: UpAxis,
+    /// Scale applied after the unit conversion.
+    #[arg(long, default_value_t = 1.0)]
+    pub scale: f64,
+}
+
+impl MeshArgs {
+    pub fn options(&self) -> MeshOptions {
+        MeshOptions {
+            units: self.units,
+            up: self.up,
+            scale: self.scale,
+        }
+    }
+
+    /// Reads the part, warning about dropped degenerate faces.
+    pub fn load(&self) -> Result<Surface> {
+        let input = match (&self.mesh, &self.example) {
+            (Some(p), _) => MeshInput::File(p.clone()),
+            (None, Some(n)) => MeshInput::Example(n.clone()),
+            (None, None) => bail!("give a mesh file or --example NAME"),
+        };
+        let s = Surface::load(&input, &self.options())?;
+        if s.degenerate_dropped > 0 {
+            eprintln!(
+                "warning: {}: dropped {} degenerate (zero-area) faces",
+                s.source.path, s.degenerate_dropped
+            );
+        }
+        Ok(s)
+    }
+}
+
+/// The sensor: the default Zivid One+ S model, or a file overriding it.
+pub fn load_sensor(path: &Option<PathBuf>) -> Result<Sensor> {
+    Ok(match path {
+        Some(p) => Sensor::from_toml_file(p)?,
+        None => Sensor::default(),
+    })
+}
+
+/// The cell, the sensor, the number of candidates and the seed.
+#[derive(Args, Clone)]
+pub struct PlanningArgs {
+    /// Cell file (TOML); without it the built-in default stage of the paper is used.
+    #[arg(long)]
+    pub cell: Option<PathBuf>,
+    /// Sensor file (TOML) overriding the default Zivid One+ S model.
+    #[arg(long)]
+    pub sensor: Option<PathBuf>,
+    /// Number of candidate inspection poses (IPCs).
+    #[arg(long, default_value_t = 50)]
+    pub ipcs: usize,
+    /// Seed of every random step; the same inputs and seed give the same result.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Standoff in metres (default: the middle of the depth of field).
+    #[arg(long)]
+    pub standoff: Option<f64>,
+}
+
+impl PlanningArgs {
+    /// The part, sensor and cell.
+    pub fn inputs(&self, mesh: &MeshArgs) -> Result<PlanInputs> {
+        let surface = mesh.load()?;
+        let sensor = load_sensor(&self.sensor)?;
+        let cell = match &self.cell {
+            Some(p) => Cell::from_toml_file(p)?,
+            None => Cell::default_stage(),
+        };
+        Ok(PlanInputs { surface, sensor, cell })
+    }
+
+    /// The candidate settings, with the other stages' options as given.
+    pub fn options(&self, refine: RefineOptions) -> PlanOptions {
+        PlanOptions {
+            ipcs: self.ipcs,
+            seed: self.seed,
+            standoff: self.standoff,
+            refine,
+            ..PlanOptions::default()
+        }
+    }
+}
+
+/// The refinement methods, as the command line names them.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum MethodArg {
+    /// Box constraints: clamp to the limits.
+    Bc,
+    /// Workspace sampling: random collision-free configurations.
+    Ws,
+    /// Bayesian optimisation of eq. 15b.
+    Bo,
+}
+
+impl From<MethodArg> for Method {
+    fn from(m: MethodArg) -> Method {
+        match m {
+            MethodArg::Bc => Method::Bc,
+            MethodArg::Ws => Method::Ws,
+            MethodArg::Bo => Method::Bo,
+        }
+    }
+}
+
+/// Refinement options (design §6).
+#[derive(Args, Clone)]
+pub struct RefineMethodArgs {
+    /// bc (box constraints), ws (workspace sampling) or bo (Bayesian optimisation).
+    #[arg(long, value_enum, default_value_t = MethodArg::Bo)]
+    pub method: MethodArg,
+    /// BO: weight a of F3 (new coverage) in F = a·F3 + b·F2 + 1/(F1 + ε).
+    #[arg(long, default_value_t = 1.0)]
+    pub weight_a: f64,
+    /// BO: weight b of F2 (own coverage).
+    #[arg(long, default_value_t = 1.0)]
+    pub weight_b: f64,
+    /// BO: ε in 1/(F1 + ε).
+    #[arg(long, default_value_t = 1.0)]
+    pub epsilon: f64,
+    /// BO: EI iterations per pose (after the BC point and 5 random points).
+    #[arg(long, default_value_t = 60)]
+    pub bo_iterations: usize,
+    /// WS: number of configurations (default: as many as IPCs).
+    #[arg(long)]
+    pub ws_count: Option<usize>,
+    /// BO: start from the BC point only, as the paper (by default the best bounded IK fit is
+    /// probed second).
+    #[arg(long)]
+    pub bc_start_only: bool,
+}
+
+impl RefineMethodArgs {
+    pub fn options(&self, seed: u64) -> RefineOptions {
+        RefineOptions {
+            method: self.method.into(),
+            weights: ObjectiveWeights {
+                a: self.weight_a,
+                b: self.weight_b,
+                epsilon: self.epsilon,
+            },
+            bo: BoOptions {
+                iterations: self.bo_iterations,
+                ..Default::default()
+            },
+            ws_count: self.ws_count,
+            probe_bounded_fit: !self.bc_start_only,
+            seed,
+        }
+    }
+}

@@ -1,0 +1,131 @@
+//! `viewplan bench …`: benchmarks runnable by one command. They report throughput on this
+//! machine rather than assert timings, which tests must not do.
+
+mod data;
+mod manifest;
+mod refine;
+mod table1;
+mod table_format;
+mod visibility;
+
+use std::path::PathBuf;
+
+use anyhow::{bail, Result};
+use clap::Subcommand;
+use viewplan::output::write_atomic;
+use viewplan::sensor::Sensor;
+
+use crate::progress::Bars;
+
+#[derive(Subcommand)]
+pub enum BenchCommand {
+    /// Reproduces the paper's Table I: BC, WS, BO (and WS with many candidates) on every object
+    /// of a manifest, averaged over seeds 0…runs−1, with the cell's coverage ceiling.
+    Table1 {
+        /// Manifest of objects (mesh, units, up, scale, #IPCs).
+        #[arg(long, default_value = "../shared/meshes/table1.toml")]
+        objects: PathBuf,
+        #[arg(long, default_value_t = 5)]
+        runs: usize,
+        /// Write table1.md, table1.csv and table1.json here (atomically).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Random collision-free configurations for the cell's coverage ceiling (0: skip).
+        #[arg(long, default_value_t = 5000)]
+        ceiling_samples: usize,
+        /// The extra WS column's number of configurations (0: skip).
+        #[arg(long, default_value_t = 1000)]
+        ws_many: usize,
+        #[arg(long, default_value_t = 60)]
+        bo_iterations: usize,
+        /// Set-cover time limit per run, seconds.
+        #[arg(long, default_value_t = 30.0)]
+        cover_time_limit: f64,
+        /// Adds a BO column with the partial cover at this coverage share (e.g. 0.995).
+        #[arg(long)]
+        coverage_target: Option<f64>,
+        /// BO starts from the BC point only, as the paper.
+        #[arg(long)]
+        bc_start_only: bool,
+    },
+    /// Times BO refinement on the rabbit (or a built-in part): per refined pose, per objective
+    /// evaluation, and the optimiser's own overhead.
+    Refine {
+        #[arg(long, default_value_t = 50)]
+        ipcs: usize,
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// BO iterations per pose.
+        #[arg(long, default_value_t = 60)]
+        iterations: usize,
+    },
+    /// Times the visibility matrix on the rabbit (or a built-in dense mesh) × 50, 200, 1000 poses.
+    Visibility {
+        /// Pose counts to time.
+        #[arg(long, value_delimiter = ',', default_value = "50,200,1000")]
+        poses: Vec<usize>,
+        /// Thread counts to time.
+        #[arg(long, value_delimiter = ',', default_value = "1,2")]
+        threads: Vec<usize>,
+        /// Repeats per timing (the best is kept).
+        #[arg(long, default_value_t = 3)]
+        repeats: usize,
+    },
+}
+
+pub fn run(cmd: &BenchCommand) -> Result<()> {
+    match cmd {
+        BenchCommand::Table1 {
+            objects,
+            runs,
+            out,
+            ceiling_samples,
+            ws_many,
+            bo_iterations,
+            cover_time_limit,
+            coverage_target,
+            bc_start_only,
+        } => {
+            if *runs == 0 {
+                bail!("--runs must be at least 1");
+            }
+            let list = manifest::read_manifest(objects)?;
+            let opts = table1::TableOptions {
+                runs: *runs,
+                ceiling_samples: *ceiling_samples,
+                ws_many: *ws_many,
+                bo_iterations: *bo_iterations,
+                cover_time_limit: *cover_time_limit,
+                coverage_target: *coverage_target,
+                probe_bounded_fit: !*bc_start_only,
+            };
+            let table = table1::table1(&list, &opts, &Bars::on_terminal())?;
+            let md = table.markdown();
+            println!("{md}");
+            if let Some(dir) = out {
+                let mut json = serde_json::to_vec_pretty(&table)?;
+                json.push(b'\n');
+                for (name, bytes) in [
+                    ("table1.md", md.into_bytes()),
+                    ("table1.csv", table.csv().into_bytes()),
+                    ("table1.json", json),
+                ] {
+                    write_atomic(&dir.join(name), &bytes)?;
+                }
+                println!("wrote {}/{{table1.md, table1.csv, table1.json}}", dir.display());
+            }
+            Ok(())
+        }
+        BenchCommand::Refine { ipcs, seed, iterations } => refine::run(*ipcs, *seed, *iterations),
+        BenchCommand::Visibility {
+            poses,
+            threads,
+            repeats,
+        } => {
+            let surface = data::rabbit_or_blob()?;
+            let r = visibility::visibility(&surface, &Sensor::default(), poses, threads, *repeats);
+            visibility::print(&r);
+            Ok(())
+        }
+    }
+}

@@ -1,0 +1,8 @@
+//! One file per command.
+
+pub mod candidates;
+pub mod cell;
+pub mod coverage;
+pub mod example;
+pub mod plan;
+pub mod refine;

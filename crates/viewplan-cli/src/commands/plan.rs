@@ -1,0 +1,92 @@
+//! `viewplan plan`: the whole pipeline; writes plan.json, the coverage meshes and the report.
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+use clap::Args;
+use viewplan::cover::CoverOptions;
+use viewplan::output::write_plan;
+use viewplan::pipeline::{run as run_pipeline, Progress};
+
+use crate::args::{MeshArgs, PlanningArgs, RefineMethodArgs};
+use crate::progress::Bars;
+
+#[derive(Args)]
+pub struct PlanArgs {
+    #[command(flatten)]
+    mesh: MeshArgs,
+    #[command(flatten)]
+    planning: PlanningArgs,
+    #[command(flatten)]
+    refine: RefineMethodArgs,
+    /// Time limit of the exact set cover (HiGHS), seconds.
+    #[arg(long, default_value_t = 60.0)]
+    cover_time_limit: f64,
+    /// Instead of covering every face some pose sees, choose the fewest poses that see at
+    /// least this share (0–1) of the inspectable faces, e.g. 0.995.
+    #[arg(long)]
+    coverage_target: Option<f64>,
+    /// Output folder (replaced as a whole when the plan is complete).
+    #[arg(long)]
+    out: PathBuf,
+}
+
+pub fn run(args: &PlanArgs) -> Result<()> {
+    let mut options = args.planning.options(args.refine.options(args.planning.seed));
+    options.cover = CoverOptions {
+        time_limit: args.cover_time_limit,
+        exact: true,
+        coverage_target: args.coverage_target,
+    };
+    // Checked before the part is read: a typo in an option fails at once.
+    options.validate(&Default::default())?;
+    let inputs = args.planning.inputs(&args.mesh)?;
+    let bars = Bars::on_terminal();
+    let plan = run_pipeline(inputs, &options, &bars)?;
+    bars.start("report", 1);
+    let report_start = std::time::Instant::now();
+    write_plan(&args.out, &plan)?;
+    let report_seconds = report_start.elapsed().as_secs_f64();
+    bars.finish();
+    let scene = plan.scene();
+    let cov = plan.coverage();
+    let c = &plan.cover;
+    println!(
+        "{}: {} faces ({} inspectable)",
+        scene.surface.source.path,
+        scene.surface.face_count(),
+        scene.inspectable.count
+    );
+    println!(
+        "#IPCs {}  |Φ| {}  |Υ| {}  refined set {} ({})",
+        plan.candidates.candidates.len(),
+        plan.candidates.set.feasible.len(),
+        plan.candidates.set.unfeasible.len(),
+        plan.refinement.pool.len(),
+        plan.refinement.method
+    );
+    println!(
+        "#OFIPs {}  coverage {:.2} % by count, {:.2} % by area",
+        plan.visiting_order.len(),
+        100.0 * cov.count,
+        100.0 * cov.area
+    );
+    println!(
+        "set cover: {:?}, LP bound {:.2}, gap {:.2} % (greedy: {} poses)",
+        c.status,
+        c.lp_bound,
+        100.0 * c.gap,
+        c.greedy.len()
+    );
+    println!("tour: {:.1} s (given order {:.1} s)", plan.tour.time, plan.tour.unordered_time);
+    let t = &plan.times;
+    println!(
+        "time: setup {:.2} s, candidates {:.2} s, feasibility {:.2} s, refinement {:.2} s, cover {:.2} s, tour {:.3} s, report {:.2} s",
+        t.setup, t.candidates, t.feasibility, t.refine, t.cover, t.tour, report_seconds
+    );
+    println!(
+        "wrote {}/{{plan.json, coverage.ply, coverage.glb, report.html}}",
+        args.out.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,71 @@
+//! The `viewplan` command: parses arguments, calls the library, prints. One file per command
+//! under `commands/`, the benchmarks under `bench/`; every check of an option's value is the
+//! library's, so library callers get the same errors.
+
+mod args;
+mod bench;
+mod commands;
+mod progress;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(
+    name = "viewplan",
+    version,
+    about = "Plans reachable, collision-free sensor poses that cover a part for visual inspection"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Coverage of a part from given camera poses (visibility predicate, design §3).
+    Coverage(commands::coverage::CoverageArgs),
+    /// Candidate inspection poses and which of them the robot can reach (Φ / Υ).
+    Candidates(commands::candidates::CandidatesArgs),
+    /// Plans the inspection: candidates, feasibility, refinement, set cover and tour; writes
+    /// plan.json, coverage.ply, coverage.glb and report.html into --out.
+    Plan(commands::plan::PlanArgs),
+    /// Refines the unfeasible candidates: box constraints, workspace sampling or BO.
+    Refine(commands::refine::RefineArgs),
+    /// Shows or checks a cell (robot, mounts, bodies).
+    #[command(subcommand)]
+    Cell(commands::cell::CellCommand),
+    /// Benchmarks, printed as tables.
+    #[command(subcommand)]
+    Bench(bench::BenchCommand),
+    /// Writes a built-in example part as a mesh file (.stl or .ply), in millimetres.
+    Example {
+        /// parallelepiped, gear, hirth or bracket.
+        name: String,
+        /// Output file; the extension chooses the format.
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Coverage(a) => commands::coverage::run(a),
+        Command::Bench(b) => bench::run(b),
+        Command::Candidates(a) => commands::candidates::run(a),
+        Command::Cell(c) => commands::cell::run(c),
+        Command::Refine(a) => commands::refine::run(a),
+        Command::Plan(a) => commands::plan::run(a),
+        Command::Example { name, out } => commands::example::run(name, out),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

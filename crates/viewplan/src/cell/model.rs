@@ -1,0 +1,337 @@
+//! A cell with a part placed in it: the part's lowest point centred on the mount (moving
+//! object) or on its fixed place (moving sensor), the collision model of links, bodies and the
+//! part, and the occluders — everything as a function of the configuration `q`.
+
+use std::sync::Arc;
+
+use parry3d::math::Vector as PVec;
+use parry3d::shape::SharedShape;
+
+use super::{Attach, Cell, CellError, CellProblem, Setup};
+use crate::collision::{self, CollisionBody, CollisionModel, ColliderError};
+use crate::geometry::Pose;
+use crate::kinematics::Chain;
+use crate::shape::{PlacedShape, Shape, ShapeMesh};
+use crate::surface::Surface;
+use crate::visibility::{Occluder, OccluderShape};
+
+/// Where a collision body's frame comes from.
+#[derive(Clone, Copy, Debug)]
+enum Frame {
+    World,
+    Link(usize),
+    Object,
+}
+
+/// A cell with a part placed in it: poses, occluders and collisions as functions of `q`.
+pub struct CellModel {
+    pub cell: Cell,
+    /// Moving object: `H_E_O`. Moving sensor: `H_W_O`.
+    pub object_mount: Pose,
+    collision: CollisionModel,
+    /// Per collision body: its frame and the shape's pose in it.
+    body_frames: Vec<(Frame, Pose)>,
+    /// Occluding shapes: (frame, pose in frame, occluder, the shape it was built from).
+    occluder_shapes: Vec<(Frame, Pose, Arc<OccluderShape>, Shape)>,
+}
+
+impl std::fmt::Debug for CellModel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "CellModel({})", self.cell.name)
+    }
+}
+
+/// The collision shape (with the extra pose parry needs) and the occluder of a shape; a
+/// mesh shape's file is read once for both.
+fn body_shapes(shape: &Shape) -> Result<(SharedShape, Pose, Arc<OccluderShape>), ColliderError> {
+    let mesh = match shape {
+        Shape::Mesh { path, scale } => Some(ShapeMesh::load(path, scale)?),
+        _ => None,
+    };
+    let (collider, extra) = collision::collider(shape, mesh.as_ref())?;
+    let occluder = OccluderShape::of(shape, mesh.as_ref())?;
+    Ok((collider, extra, Arc::new(occluder)))
+}
+
+impl CellModel {
+    /// Places `surface` in the cell: its lowest point centred (bounding-box centre over the
+    /// mount's z axis) on the mount (moving object) or on the fixed placement (moving sensor),
+    /// and builds the collision model (bodies, link geometry, the part) and the occluders.
+    pub fn new(cell: Cell, surface: &Surface) -> Result<CellModel, CellError> {
+        let err = |problem| CellError {
+            source_name: cell.source.clone(),
+            problem,
+        };
+        let c = surface.bbox_center();
+        let seat = Pose::translation(-c.x, -c.y, -surface.bbox_min.z);
+        let object_mount = match cell.setup {
+            Setup::MovingObject => cell.mount * seat,
+            Setup::MovingSensor => cell.fixed * seat,
+        };
+        let robot = &cell.chain.robot;
+        let n_links = robot.links.len();
+        // Groups: 0 world, 1 + l for link l, 1 + n_links for the part.
+        let object_group = 1 + n_links;
+        let mut bodies = Vec::new();
+        let mut body_frames = Vec::new();
+        let mut occluder_shapes = Vec::new();
+        let group_of = |f: Frame| match f {
+            Frame::World => 0,
+            Frame::Link(l) => 1 + l,
+            Frame::Object => object_group,
+        };
+        for (l, link) in robot.links.iter().enumerate() {
+            for (k, shape) in link.collision.iter().enumerate() {
+                let (s, extra, occ) = body_shapes(&shape.shape).map_err(|source| {
+                    err(CellProblem::Shape {
+                        owner: format!("link `{}`", link.name),
+                        source,
+                    })
+                })?;
+                bodies.push(CollisionBody {
+                    name: format!("{}#{k}", link.name),
+                    group: group_of(Frame::Link(l)),
+                    shape: s,
+                });
+                body_frames.push((Frame::Link(l), shape.origin * extra));
+                let on_sensor_tip = cell.setup == Setup::MovingSensor && l == cell.chain.tip;
+                if !on_sensor_tip && !cell.non_occluding_links.contains(&l) {
+                    occluder_shapes.push((Frame::Link(l), shape.origin, occ, shape.shape.clone()));
+                }
+            }
+        }
+        for b in &cell.bodies {
+            let frame = match b.attach {
+                Attach::World => Frame::World,
+                Attach::Link(l) => Frame::Link(l),
+            };
+            let (s, extra, occ) = body_shapes(&b.shape).map_err(|source| {
+                err(CellProblem::Shape {
+                    owner: format!("body `{}`", b.name),
+                    source,
+                })
+            })?;
+            bodies.push(CollisionBody {
+                name: b.name.clone(),
+                group: group_of(frame),
+                shape: s,
+            });
+            body_frames.push((frame, b.origin * extra));
+            if b.occluder {
+                occluder_shapes.push((frame, b.origin, occ, b.shape.clone()));
+            }
+        }
+        let verts: Vec<PVec> = surface
+            .vertices
+            .iter()
+            .map(|p| PVec::new(p.x as f32, p.y as f32, p.z as f32))
+            .collect();
+        let object_shape = SharedShape::trimesh(verts, surface.triangles.clone()).map_err(|e| {
+            err(CellProblem::PartMesh {
+                part: surface.source.path.clone(),
+                problem: format!("{e:?}"),
+            })
+        })?;
+        bodies.push(CollisionBody {
+            name: "object".into(),
+            group: object_group,
+            shape: object_shape,
+        });
+        body_frames.push((Frame::Object, Pose::identity()));
+
+        let mut collision = CollisionModel::new(bodies, cell.clearance);
+        // Links joined by a joint may touch; so may the root and the world, and the part and
+        // what carries it.
+        collision.allow_groups(0, 1 + robot.root);
+        for j in &robot.joints {
+            collision.allow_groups(1 + j.parent, 1 + j.child);
+        }
+        match cell.setup {
+            Setup::MovingObject => collision.allow_groups(object_group, 1 + cell.chain.tip),
+            Setup::MovingSensor => collision.allow_groups(object_group, 0),
+        }
+        for (a, b) in &cell.allowed {
+            let groups_or_bodies = |n: &str| -> (Option<usize>, Option<usize>) {
+                if n == "world" {
+                    (Some(0), None)
+                } else if let Some(l) = robot.link_index(n) {
+                    (Some(1 + l), None)
+                } else {
+                    (None, collision.body_index(n))
+                }
+            };
+            let (ga, ba) = groups_or_bodies(a);
+            let (gb, bb) = groups_or_bodies(b);
+            let bodies_in = |g: Option<usize>, b: Option<usize>| -> Vec<usize> {
+                match (g, b) {
+                    (Some(g), _) => (0..collision.bodies.len())
+                        .filter(|&i| collision.bodies[i].group == g)
+                        .collect(),
+                    (None, Some(b)) => vec![b],
+                    _ => vec![],
+                }
+            };
+            let (xs, ys) = (bodies_in(ga, ba), bodies_in(gb, bb));
+            for &x in &xs {
+                for &y in &ys {
+                    collision.allow_bodies(x, y);
+                }
+            }
+        }
+        Ok(CellModel {
+            cell,
+            object_mount,
+            collision,
+            body_frames,
+            occluder_shapes,
+        })
+    }
+
+    pub fn chain(&self) -> &Chain {
+        &self.cell.chain
+    }
+
+    /// `H_W_O(q)`.
+    pub fn object_in_world(&self, q: &[f64]) -> Pose {
+        match self.cell.setup {
+            Setup::MovingObject => self.cell.base_in_world * self.cell.chain.tip_pose(q) * self.object_mount,
+            Setup::MovingSensor => self.object_mount,
+        }
+    }
+
+    /// `H_W_C(q)`.
+    pub fn camera_in_world(&self, q: &[f64]) -> Pose {
+        match self.cell.setup {
+            Setup::MovingObject => self.cell.fixed,
+            Setup::MovingSensor => self.cell.base_in_world * self.cell.chain.tip_pose(q) * self.cell.mount,
+        }
+    }
+
+    /// `H_O_C(q) = H_W_O⁻¹ · H_W_C`: the camera in the object frame.
+    pub fn camera_in_object(&self, q: &[f64]) -> Pose {
+        self.object_in_world(q).inverse() * self.camera_in_world(q)
+    }
+
+    fn frame_poses(&self, q: &[f64]) -> (Vec<Pose>, Pose) {
+        let links: Vec<Pose> = self
+            .cell
+            .chain
+            .link_poses(q)
+            .iter()
+            .map(|p| self.cell.base_in_world * p)
+            .collect();
+        (links, self.object_in_world(q))
+    }
+
+    fn frame_pose(f: Frame, links: &[Pose], object: &Pose) -> Pose {
+        match f {
+            Frame::World => Pose::identity(),
+            Frame::Link(l) => links[l],
+            Frame::Object => *object,
+        }
+    }
+
+    /// The cell's occluders placed in the object frame at configuration `q`.
+    pub fn occluders(&self, q: &[f64]) -> Vec<Occluder> {
+        let (links, object) = self.frame_poses(q);
+        let to_object = object.inverse();
+        self.occluder_shapes
+            .iter()
+            .map(|(f, origin, shape, _)| {
+                Occluder::new(
+                    shape.clone(),
+                    to_object * Self::frame_pose(*f, &links, &object) * origin,
+                )
+            })
+            .collect()
+    }
+
+    /// The occluders at `q` as shapes placed in the object frame, so that a plan's coverage
+    /// can be re-checked from the plan file alone.
+    pub fn placed_occluder_shapes(&self, q: &[f64]) -> Vec<PlacedShape> {
+        let (links, object) = self.frame_poses(q);
+        let to_object = object.inverse();
+        self.occluder_shapes
+            .iter()
+            .map(|(f, origin, _, shape)| {
+                PlacedShape::new(
+                    shape.clone(),
+                    &(to_object * Self::frame_pose(*f, &links, &object) * origin),
+                )
+            })
+            .collect()
+    }
+
+    /// The first pair of bodies closer than the clearance at `q`, by name.
+    pub fn collision(&self, q: &[f64]) -> Option<(String, String)> {
+        let (links, object) = self.frame_poses(q);
+        let poses: Vec<Pose> = self
+            .body_frames
+            .iter()
+            .map(|(f, origin)| Self::frame_pose(*f, &links, &object) * origin)
+            .collect();
+        self.collision.first_collision(&poses).map(|(a, b)| {
+            (
+                self.collision.bodies[a].name.clone(),
+                self.collision.bodies[b].name.clone(),
+            )
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_support::example_surface;
+    use nalgebra::{Point3, Vector3};
+
+    fn gear() -> Surface {
+        example_surface("gear")
+    }
+
+    #[test]
+    fn default_sensor_pose_and_object_mount() {
+        let model = CellModel::new(Cell::default_stage(), &gear()).unwrap();
+        let c = model.camera_in_world(&[0.0; 3]);
+        assert!((c.translation.vector - Vector3::new(0.0, -0.525, 0.15)).norm() < 1e-15);
+        let r = c.rotation.to_rotation_matrix();
+        assert!((r * Vector3::z() - Vector3::y()).norm() < 1e-15, "looks along +y");
+        assert!(
+            (r * Vector3::y() - Vector3::z()).norm() < 1e-15,
+            "image up is world +z"
+        );
+        assert!(
+            (r * Vector3::x() + Vector3::x()).norm() < 1e-15,
+            "camera x is world −x"
+        );
+        // The part's lowest point sits at z = 0.10 on the post, centred over the axis.
+        let o = model.object_in_world(&[0.0; 3]);
+        let s = gear();
+        let low = o * Point3::new(s.bbox_center().x, s.bbox_center().y, s.bbox_min.z);
+        assert!((low - Point3::new(0.0, 0.0, 0.10)).norm() < 1e-12);
+    }
+
+    #[test]
+    fn swinging_into_the_housing_collides() {
+        // A long bar (0.6 m along y) on the stage: at yaw 0 it reaches y = −0.3 … not the
+        // housing (front face at y = −0.525); moved by linear −0.1 and made longer, it does.
+        let raw = crate::parts::parallelepiped(40.0, 1000.0, 40.0);
+        let bar = Surface::from_raw(raw, &Default::default(), "bar".into(), String::new()).unwrap();
+        let model = CellModel::new(Cell::default_stage(), &bar).unwrap();
+        // Along y, the bar's half-length 0.5 m plus the carriage's −0.1 m reaches y = −0.6,
+        // inside the housing (y ∈ [−0.695, −0.525], z ∈ [0.105, 0.195]; the bar spans z 0.10–0.14).
+        let hit = model.collision(&[-0.1, 0.0, 0.0]);
+        assert!(hit.is_some());
+        let (a, b) = hit.unwrap();
+        assert!(
+            [a.as_str(), b.as_str()].contains(&"sensor_housing")
+                && [a.as_str(), b.as_str()].contains(&"object"),
+            "{a} {b}"
+        );
+        // Turned 90° the bar lies along x: free.
+        assert_eq!(model.collision(&[-0.1, std::f64::consts::FRAC_PI_2, 0.0]), None);
+        // The gear at home is free, and its seat on the post is allowed.
+        let g = CellModel::new(Cell::default_stage(), &gear()).unwrap();
+        assert_eq!(g.collision(&[0.0; 3]), None);
+    }
+}

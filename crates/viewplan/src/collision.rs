@@ -1,0 +1,231 @@
+//! Collision checking (design §5): the object against the sensor housing, the stage links
+//! and the cell bodies, and the robot against itself, with allowed pairs. Two bodies collide
+//! when they come closer than the clearance (touching is a collision).
+//!
+//! Narrow phase is parry3d's `closest_points` with the clearance as margin. Primitive shapes
+//! stay primitives; link meshes are replaced by their convex hulls (conservative, and the
+//! shape class parry handles against everything); the part itself is a triangle mesh.
+
+use std::collections::HashSet;
+
+use nalgebra::{Translation3, UnitQuaternion, Vector3};
+use parry3d::math::{Pose as PPose, Rot3, Vector as PVec};
+use parry3d::query::{closest_points, ClosestPoints};
+use parry3d::shape::SharedShape;
+
+use crate::geometry::Pose;
+use crate::mesh::MeshError;
+use crate::shape::{Shape, ShapeMesh};
+
+/// Converts a pose to parry's (f32) type.
+pub fn to_parry(p: &Pose) -> PPose {
+    let t = p.translation.vector;
+    let q = p.rotation.quaternion();
+    PPose::from_parts(
+        PVec::new(t.x as f32, t.y as f32, t.z as f32),
+        Rot3::from_xyzw(q.i as f32, q.j as f32, q.k as f32, q.w as f32),
+    )
+}
+
+/// A shape parry cannot use.
+#[derive(Debug, thiserror::Error)]
+pub enum ColliderError {
+    #[error(transparent)]
+    Mesh(#[from] MeshError),
+    #[error("{0}: cannot build a convex hull of this mesh (flat or degenerate)")]
+    NoHull(String),
+}
+
+/// parry's cylinders run along y; ours (and URDF's) along z.
+fn z_to_y() -> Pose {
+    Pose::from_parts(
+        Translation3::identity(),
+        UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_2),
+    )
+}
+
+/// The parry collider of a shape and the extra pose it needs in the shape's frame. Primitive
+/// shapes stay primitives; a mesh becomes its convex hull (conservative). `mesh` holds a mesh
+/// shape's triangles when the caller has loaded them already.
+pub fn collider(shape: &Shape, mesh: Option<&ShapeMesh>) -> Result<(SharedShape, Pose), ColliderError> {
+    let f = |v: f64| v as f32;
+    Ok(match shape {
+        Shape::Box { size } => (
+            SharedShape::cuboid(0.5 * f(size[0]), 0.5 * f(size[1]), 0.5 * f(size[2])),
+            Pose::identity(),
+        ),
+        Shape::Cylinder { radius, length } => (SharedShape::cylinder(0.5 * f(*length), f(*radius)), z_to_y()),
+        Shape::Sphere { radius } => (SharedShape::ball(f(*radius)), Pose::identity()),
+        Shape::Mesh { path, scale } => {
+            let loaded;
+            let m = match mesh {
+                Some(m) => m,
+                None => {
+                    loaded = ShapeMesh::load(path, scale)?;
+                    &loaded
+                }
+            };
+            let points: Vec<PVec> = m.vertices.iter().map(|p| PVec::new(f(p.x), f(p.y), f(p.z))).collect();
+            let hull = SharedShape::convex_hull(&points).ok_or_else(|| ColliderError::NoHull(path.display().to_string()))?;
+            (hull, Pose::identity())
+        }
+    })
+}
+
+/// A solid in the collision model.
+#[derive(Clone)]
+pub struct CollisionBody {
+    pub name: String,
+    /// Which group (link) the body moves with; bodies of the same group never collide.
+    pub group: usize,
+    pub shape: SharedShape,
+}
+
+impl std::fmt::Debug for CollisionBody {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "CollisionBody({}, group {})", self.name, self.group)
+    }
+}
+
+/// A set of bodies with the pairs of groups that may touch.
+#[derive(Clone, Debug)]
+pub struct CollisionModel {
+    pub bodies: Vec<CollisionBody>,
+    allowed_groups: HashSet<(usize, usize)>,
+    allowed_bodies: HashSet<(usize, usize)>,
+    /// Minimum distance between checked bodies, metres.
+    pub clearance: f64,
+}
+
+fn ordered(a: usize, b: usize) -> (usize, usize) {
+    (a.min(b), a.max(b))
+}
+
+impl CollisionModel {
+    pub fn new(bodies: Vec<CollisionBody>, clearance: f64) -> Self {
+        CollisionModel {
+            bodies,
+            allowed_groups: HashSet::new(),
+            allowed_bodies: HashSet::new(),
+            clearance,
+        }
+    }
+
+    /// Groups `a` and `b` may touch (e.g. links joined by a joint).
+    pub fn allow_groups(&mut self, a: usize, b: usize) {
+        self.allowed_groups.insert(ordered(a, b));
+    }
+
+    /// Bodies `a` and `b` may touch.
+    pub fn allow_bodies(&mut self, a: usize, b: usize) {
+        self.allowed_bodies.insert(ordered(a, b));
+    }
+
+    pub fn body_index(&self, name: &str) -> Option<usize> {
+        self.bodies.iter().position(|b| b.name == name)
+    }
+
+    /// Is the pair checked at all?
+    pub fn checked(&self, a: usize, b: usize) -> bool {
+        let (ga, gb) = (self.bodies[a].group, self.bodies[b].group);
+        ga != gb
+            && !self.allowed_groups.contains(&ordered(ga, gb))
+            && !self.allowed_bodies.contains(&ordered(a, b))
+    }
+
+    /// The first checked pair closer than the clearance, given each body's pose in a common
+    /// frame; `None` when the configuration is collision-free.
+    pub fn first_collision(&self, poses: &[Pose]) -> Option<(usize, usize)> {
+        let pp: Vec<PPose> = poses.iter().map(to_parry).collect();
+        let margin = self.clearance as f32;
+        for a in 0..self.bodies.len() {
+            for b in a + 1..self.bodies.len() {
+                if !self.checked(a, b) {
+                    continue;
+                }
+                let res = closest_points(
+                    &pp[a],
+                    &*self.bodies[a].shape.0,
+                    &pp[b],
+                    &*self.bodies[b].shape.0,
+                    margin,
+                );
+                match res {
+                    Ok(ClosestPoints::Disjoint) => {}
+                    Ok(_) => return Some((a, b)),
+                    // parry has no query for this pair of shape classes: fall back to the
+                    // distance query, and failing that, report a collision (never silently
+                    // pass an unchecked pair).
+                    Err(_) => {
+                        let d = parry3d::query::distance(
+                            &pp[a],
+                            &*self.bodies[a].shape.0,
+                            &pp[b],
+                            &*self.bodies[b].shape.0,
+                        );
+                        match d {
+                            Ok(d) if d.distance > margin => {}
+                            _ => return Some((a, b)),
+                        }
+                    }
+                }
+            }
+        }
+        None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cylinder_collider_runs_along_z() {
+        // A cylinder 0.2 m long about z: a ball 0.15 m up the z axis is clear of its side,
+        // one 0.09 m up is inside it.
+        let (cyl, extra) = collider(&Shape::Cylinder { radius: 0.01, length: 0.2 }, None).unwrap();
+        let ball = SharedShape::ball(0.001);
+        let bodies = vec![
+            CollisionBody { name: "cylinder".into(), group: 0, shape: cyl },
+            CollisionBody { name: "ball".into(), group: 1, shape: ball },
+        ];
+        let m = CollisionModel::new(bodies, 0.0);
+        let at = |z: f64| vec![extra, Pose::translation(0.0, 0.0, z)];
+        assert!(m.first_collision(&at(0.09)).is_some());
+        assert!(m.first_collision(&at(0.15)).is_none());
+        let flat = ShapeMesh {
+            vertices: vec![nalgebra::Point3::origin(); 4],
+            triangles: vec![[0, 1, 2]],
+        };
+        let e = collider(&Shape::Mesh { path: "flat.stl".into(), scale: [1.0; 3] }, Some(&flat)).unwrap_err();
+        assert!(e.to_string().contains("flat.stl") && e.to_string().contains("convex hull"), "{e}");
+    }
+
+    #[test]
+    fn clearance_counts_as_collision() {
+        let cube = SharedShape::cuboid(0.05, 0.05, 0.05);
+        let bodies = vec![
+            CollisionBody {
+                name: "a".into(),
+                group: 0,
+                shape: cube.clone(),
+            },
+            CollisionBody {
+                name: "b".into(),
+                group: 1,
+                shape: cube,
+            },
+        ];
+        let m = CollisionModel::new(bodies, 0.001);
+        let at = |x: f64| vec![Pose::identity(), Pose::translation(x, 0.0, 0.0)];
+        assert!(m.first_collision(&at(0.0995)).is_some(), "overlapping");
+        assert!(
+            m.first_collision(&at(0.1005)).is_some(),
+            "0.5 mm apart: inside the clearance"
+        );
+        assert!(m.first_collision(&at(0.1015)).is_none(), "1.5 mm apart: free");
+        let mut m2 = m.clone();
+        m2.allow_groups(0, 1);
+        assert!(m2.first_collision(&at(0.0)).is_none(), "allowed pair");
+    }
+}

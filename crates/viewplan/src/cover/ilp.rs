@@ -1,0 +1,128 @@
+//! The exact set cover as integer linear programs in HiGHS (the paper used CPLEX): the full
+//! cover `min Σ x_j` s.t. `Σ_{j sees r} x_j ≥ 1` for every row `r`, and the partial cover
+//! `min Σ x_j` s.t. `Σ_r w_r·y_r ≥ required`, `y_r ≤ Σ_{j sees r} x_j`, `0 ≤ y_r ≤ 1`, each
+//! with its LP relaxation for the bound. `x_j ∈ {0, 1}` in the ILPs.
+
+use highs::{ColProblem, HighsModelStatus, Model, RowProblem, Sense, SolvedModel};
+
+use crate::bitset::BitSet;
+
+/// What one HiGHS solve gave.
+pub struct IlpOutcome {
+    /// The poses with `x_j = 1`.
+    pub chosen: Vec<usize>,
+    /// Proven optimal (else stopped at the time limit with a solution).
+    pub optimal: bool,
+    /// HiGHS's lower bound on the optimum (the objective itself for an LP).
+    pub dual_bound: f64,
+}
+
+/// The options every HiGHS solve here uses: quiet, one thread and a fixed seed (the same
+/// cover every run), proven optimality, and the given time limit.
+fn configure(model: &mut Model, time_limit: f64) {
+    model.make_quiet();
+    model.set_option("time_limit", time_limit);
+    model.set_option("threads", 1);
+    model.set_option("random_seed", 0);
+    model.set_option("mip_rel_gap", 0.0);
+}
+
+/// Solves `model` within `time_limit` (warm-started from `warm`, one value per column, if
+/// given); its first `poses` columns are the `x_j`. An LP counts only when optimal; an ILP
+/// also when stopped at the time limit with a solution.
+fn solve(mut model: Model, poses: usize, integer: bool, warm: Option<&[f64]>, time_limit: f64) -> Option<IlpOutcome> {
+    configure(&mut model, time_limit);
+    if let Some(w) = warm {
+        let _ = model.try_set_solution(Some(w), None, None, None);
+    }
+    let solved: SolvedModel = model.try_solve().ok()?;
+    let status = solved.status();
+    let optimal = status == HighsModelStatus::Optimal;
+    if !(optimal || (integer && status == HighsModelStatus::ReachedTimeLimit)) {
+        return None;
+    }
+    let cols = solved.get_solution().columns().to_vec();
+    let chosen: Vec<usize> = (0..poses).filter(|&p| cols[p] > 0.5).collect();
+    let dual_bound = if !integer {
+        solved.objective_value()
+    } else if optimal {
+        chosen.len() as f64
+    } else {
+        solved.double_info_value(c"mip_dual_bound").unwrap_or(0.0)
+    };
+    Some(IlpOutcome {
+        chosen,
+        optimal,
+        dual_bound,
+    })
+}
+
+/// The full cover of `rows` by `poses` poses: the ILP (warm-started from `warm`) or its LP.
+pub fn full_cover(rows: &[BitSet], poses: usize, integer: bool, warm: Option<&[usize]>, time_limit: f64) -> Option<IlpOutcome> {
+    // Built column by column: pose j's column holds a 1 in each row it sees.
+    let mut pb = ColProblem::new();
+    let row_ids: Vec<_> = rows.iter().map(|_| pb.add_row(1.0..)).collect();
+    let mut by_pose: Vec<Vec<(highs::Row, f64)>> = vec![Vec::new(); poses];
+    for (r, row) in rows.iter().enumerate() {
+        for p in row.ones() {
+            by_pose[p].push((row_ids[r], 1.0));
+        }
+    }
+    for factors in &by_pose {
+        if integer {
+            pb.add_integer_column(1.0, 0.0..=1.0, factors);
+        } else {
+            pb.add_column(1.0, 0.0..=1.0, factors);
+        }
+    }
+    let warm: Option<Vec<f64>> = warm.map(|w| {
+        let mut cols = vec![0.0; poses];
+        for &p in w {
+            cols[p] = 1.0;
+        }
+        cols
+    });
+    solve(pb.optimise(Sense::Minimise), poses, integer, warm.as_deref(), time_limit.max(0.1))
+}
+
+/// The partial cover: the fewest poses whose rows weigh at least `required` together.
+pub fn partial_cover(
+    rows: &[BitSet],
+    weights: &[usize],
+    required: usize,
+    poses: usize,
+    integer: bool,
+    warm: Option<&[usize]>,
+    time_limit: f64,
+) -> Option<IlpOutcome> {
+    let mut pb = RowProblem::default();
+    let x: Vec<_> = (0..poses)
+        .map(|_| {
+            if integer {
+                pb.add_integer_column(1.0, 0.0..=1.0)
+            } else {
+                pb.add_column(1.0, 0.0..=1.0)
+            }
+        })
+        .collect();
+    let y: Vec<_> = rows.iter().map(|_| pb.add_column(0.0, 0.0..=1.0)).collect();
+    for (r, row) in rows.iter().enumerate() {
+        let mut f: Vec<(highs::Col, f64)> = vec![(y[r], 1.0)];
+        f.extend(row.ones().map(|p| (x[p], -1.0)));
+        pb.add_row(..=0.0, f);
+    }
+    pb.add_row(required as f64.., y.iter().zip(weights).map(|(c, w)| (*c, *w as f64)));
+    let warm: Option<Vec<f64>> = warm.map(|w| {
+        let mut cols = vec![0.0; poses + rows.len()];
+        for &p in w {
+            cols[p] = 1.0;
+        }
+        for (r, row) in rows.iter().enumerate() {
+            if w.iter().any(|&p| row.get(p)) {
+                cols[poses + r] = 1.0;
+            }
+        }
+        cols
+    });
+    solve(pb.optimise(Sense::Minimise), poses, integer, warm.as_deref(), time_limit)
+}

@@ -1,0 +1,391 @@
+//! Set cover (design §7): the fewest poses such that every inspectable face that some pose
+//! sees is seen by a chosen pose — solved exactly as an integer linear program by HiGHS
+//! ([`ilp`]), with the LP bound and the optimality gap reported, and [`greedy`] as warm start,
+//! comparison and fallback. Before the solver sees it the model is reduced ([`reduce`]).
+//! Faces no pose sees are listed, not silently dropped. A partial cover — the fewest poses
+//! reaching a share of the inspectable faces — is the opt-in alternative.
+
+pub mod greedy;
+pub mod ilp;
+pub mod reduce;
+
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::bitset::BitSet;
+use crate::error::Error;
+use crate::visibility::VisibilityMatrix;
+
+pub use greedy::{greedy, greedy_weighted};
+
+/// Options of [`solve`].
+#[derive(Clone, Copy, Debug)]
+pub struct CoverOptions {
+    /// Wall-clock limit for the ILP, seconds.
+    pub time_limit: f64,
+    /// Solve the ILP (false: greedy only).
+    pub exact: bool,
+    /// `None`: cover every face some pose sees (design §7). `Some(t)`: the fewest poses
+    /// that together see at least the share `t` of the inspectable faces (a partial cover;
+    /// capped at what the poses can see at all).
+    pub coverage_target: Option<f64>,
+}
+
+impl Default for CoverOptions {
+    fn default() -> Self {
+        CoverOptions {
+            time_limit: 60.0,
+            exact: true,
+            coverage_target: None,
+        }
+    }
+}
+
+/// How the cover was found.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CoverStatus {
+    /// HiGHS proved optimality.
+    Optimal,
+    /// HiGHS stopped at the time limit with a solution (see the gap).
+    TimeLimit,
+    /// No ILP solution (time limit or solver failure): the greedy cover is used.
+    GreedyFallback,
+    /// Greedy only, as asked.
+    Greedy,
+    /// Nothing to cover.
+    Empty,
+}
+
+/// A set cover and how good it is.
+#[derive(Clone, Debug, Serialize)]
+pub struct CoverSolution {
+    /// The chosen poses, in increasing index order.
+    pub chosen: Vec<usize>,
+    pub status: CoverStatus,
+    /// The LP relaxation's optimum: no cover is smaller.
+    pub lp_bound: f64,
+    /// HiGHS's final lower bound on the optimum (≥ the LP bound).
+    pub dual_bound: f64,
+    /// `(|chosen| − dual_bound) / |chosen|`; 0 when proven optimal.
+    pub gap: f64,
+    /// The greedy cover, for comparison.
+    pub greedy: Vec<usize>,
+    /// Inspectable faces no pose sees.
+    pub uncoverable: Vec<usize>,
+    /// Inspectable faces some pose sees (the rows before reduction).
+    pub rows: usize,
+    /// Rows after merging identical ones.
+    pub unique_rows: usize,
+    /// Rows after dropping dominated ones (what HiGHS solved).
+    pub reduced_rows: usize,
+    pub seconds: f64,
+}
+
+impl CoverSolution {
+    /// No cover yet (status `Empty`), with the model's sizes.
+    fn unsolved(uncoverable: Vec<usize>, rows: usize, unique_rows: usize, reduced_rows: usize) -> Self {
+        CoverSolution {
+            chosen: Vec::new(),
+            status: CoverStatus::Empty,
+            lp_bound: 0.0,
+            dual_bound: 0.0,
+            gap: 0.0,
+            greedy: Vec::new(),
+            uncoverable,
+            rows,
+            unique_rows,
+            reduced_rows,
+            seconds: 0.0,
+        }
+    }
+}
+
+impl CoverOptions {
+    /// Checks the time limit (positive seconds) and the coverage target (in (0, 1]).
+    pub fn validate(&self) -> Result<(), Error> {
+        if !(self.time_limit.is_finite() && self.time_limit > 0.0) {
+            return Err(Error::invalid(
+                "set-cover time limit",
+                format!("must be a positive number of seconds, got {}", self.time_limit),
+            ));
+        }
+        if let Some(t) = self.coverage_target {
+            if !(t > 0.0 && t <= 1.0) {
+                return Err(Error::invalid(
+                    "coverage target",
+                    format!("must lie in (0, 1], e.g. 0.995; got {t}"),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Per face, the set of poses that see it (bits over poses).
+fn rows_of(matrix: &VisibilityMatrix, faces: &[usize]) -> Vec<BitSet> {
+    let n = matrix.pose_count();
+    let mut index = vec![usize::MAX; matrix.face_count()];
+    for (r, &f) in faces.iter().enumerate() {
+        index[f] = r;
+    }
+    let mut rows = vec![BitSet::new(n); faces.len()];
+    for j in 0..n {
+        for f in matrix.column(j).ones() {
+            if index[f] != usize::MAX {
+                rows[index[f]].set(j);
+            }
+        }
+    }
+    rows
+}
+
+/// Solves the set cover of the inspectable faces (`inspectable`) by the poses of `matrix`.
+pub fn solve(matrix: &VisibilityMatrix, inspectable: &BitSet, opts: &CoverOptions) -> CoverSolution {
+    let t0 = Instant::now();
+    let n = matrix.pose_count();
+    let seen = matrix.union_all();
+    let mut uncoverable = Vec::new();
+    let mut faces = Vec::new();
+    for f in inspectable.ones() {
+        if seen.get(f) {
+            faces.push(f);
+        } else {
+            uncoverable.push(f);
+        }
+    }
+    let (unique, weights) = reduce::merge_identical(rows_of(matrix, &faces));
+    match opts.coverage_target {
+        Some(target) => {
+            let required = ((target.clamp(0.0, 1.0) * inspectable.count() as f64).ceil() as usize).min(faces.len());
+            solve_partial(&unique, &weights, required, uncoverable, faces.len(), n, opts, t0)
+        }
+        None => solve_full(unique, uncoverable, faces.len(), n, opts, t0),
+    }
+}
+
+/// Every coverable face covered, over the rows left after dropping dominated ones.
+fn solve_full(
+    unique: Vec<BitSet>,
+    uncoverable: Vec<usize>,
+    rows: usize,
+    n: usize,
+    opts: &CoverOptions,
+    t0: Instant,
+) -> CoverSolution {
+    let unique_rows = unique.len();
+    let reduced = reduce::drop_dominated(unique);
+    let greedy_cover = greedy(&reduced, n);
+    let mut sol = CoverSolution::unsolved(uncoverable, rows, unique_rows, reduced.len());
+    if reduced.is_empty() {
+        sol.seconds = t0.elapsed().as_secs_f64();
+        return sol;
+    }
+    sol.lp_bound = ilp::full_cover(&reduced, n, false, None, opts.time_limit)
+        .map(|o| o.dual_bound)
+        .unwrap_or(0.0);
+    let remaining = (opts.time_limit - t0.elapsed().as_secs_f64()).max(1.0);
+    let exact = opts
+        .exact
+        .then(|| ilp::full_cover(&reduced, n, true, Some(&greedy_cover), remaining))
+        .flatten()
+        .filter(|o| !o.chosen.is_empty() && covers(&reduced, &o.chosen));
+    finish(sol, exact, greedy_cover, opts.exact, t0)
+}
+
+/// The fewest poses whose merged rows (weighted by the faces they stand for) reach
+/// `required`. Dominated rows cannot be dropped here: every face counts towards the target.
+#[allow(clippy::too_many_arguments)]
+fn solve_partial(
+    unique: &[BitSet],
+    weights: &[usize],
+    required: usize,
+    uncoverable: Vec<usize>,
+    rows: usize,
+    n: usize,
+    opts: &CoverOptions,
+    t0: Instant,
+) -> CoverSolution {
+    let greedy_cover = greedy_weighted(unique, weights, n, required);
+    let mut sol = CoverSolution::unsolved(uncoverable, rows, unique.len(), unique.len());
+    if required == 0 {
+        sol.seconds = t0.elapsed().as_secs_f64();
+        return sol;
+    }
+    let remaining = || (opts.time_limit - t0.elapsed().as_secs_f64()).max(1.0);
+    sol.lp_bound = ilp::partial_cover(unique, weights, required, n, false, None, remaining())
+        .map(|o| o.dual_bound)
+        .unwrap_or(0.0);
+    let weight_of = |chosen: &[usize]| -> usize {
+        unique
+            .iter()
+            .zip(weights)
+            .filter(|(row, _)| chosen.iter().any(|&p| row.get(p)))
+            .map(|(_, w)| w)
+            .sum()
+    };
+    let exact = opts
+        .exact
+        .then(|| ilp::partial_cover(unique, weights, required, n, true, Some(&greedy_cover), remaining()))
+        .flatten()
+        .filter(|o| weight_of(&o.chosen) >= required);
+    finish(sol, exact, greedy_cover, opts.exact, t0)
+}
+
+/// Takes the ILP's cover where there is one (else greedy's), sorts the covers, computes the
+/// gap against the (integer-rounded) lower bound, stamps the time.
+fn finish(
+    mut sol: CoverSolution,
+    exact: Option<ilp::IlpOutcome>,
+    mut greedy_cover: Vec<usize>,
+    asked_exact: bool,
+    t0: Instant,
+) -> CoverSolution {
+    sol.dual_bound = sol.lp_bound;
+    match exact {
+        Some(o) => {
+            sol.status = if o.optimal {
+                CoverStatus::Optimal
+            } else {
+                CoverStatus::TimeLimit
+            };
+            sol.dual_bound = if o.optimal { o.dual_bound } else { o.dual_bound.max(sol.lp_bound) };
+            sol.chosen = o.chosen;
+        }
+        None => {
+            sol.chosen = greedy_cover.clone();
+            sol.status = if asked_exact {
+                CoverStatus::GreedyFallback
+            } else {
+                CoverStatus::Greedy
+            };
+        }
+    }
+    sol.chosen.sort_unstable();
+    let k = sol.chosen.len() as f64;
+    // The cover size is an integer: any lower bound rounds up.
+    let bound = (sol.dual_bound - 1e-6).ceil().max(0.0);
+    sol.gap = if k > 0.0 { ((k - bound) / k).max(0.0) } else { 0.0 };
+    greedy_cover.sort_unstable();
+    sol.greedy = greedy_cover;
+    sol.seconds = t0.elapsed().as_secs_f64();
+    sol
+}
+
+fn covers(rows: &[BitSet], chosen: &[usize]) -> bool {
+    rows.iter().all(|r| chosen.iter().any(|&p| r.get(p)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    fn brute_force(rows: &[BitSet], n: usize) -> usize {
+        (0u32..1 << n)
+            .filter(|mask| rows.iter().all(|r| r.ones().any(|p| mask >> p & 1 == 1)))
+            .map(|m| m.count_ones() as usize)
+            .min()
+            .unwrap()
+    }
+
+    #[test]
+    fn ilp_is_optimal_against_brute_force() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+        for trial in 0..30 {
+            let n = rng.random_range(3..=16);
+            let faces = rng.random_range(5..60);
+            let density = rng.random_range(0.08..0.4);
+            let cols: Vec<BitSet> = (0..n)
+                .map(|_| {
+                    let mut c = BitSet::new(faces);
+                    for f in 0..faces {
+                        if rng.random_bool(density) {
+                            c.set(f);
+                        }
+                    }
+                    c
+                })
+                .collect();
+            let m = VisibilityMatrix::from_columns(faces, cols);
+            let all = BitSet::from_fn(faces, |_| true);
+            let sol = solve(&m, &all, &CoverOptions::default());
+            let seen = m.union_all();
+            assert_eq!(
+                sol.uncoverable.len(),
+                faces - seen.count(),
+                "unseen faces are listed"
+            );
+            let face_ids: Vec<usize> = seen.ones().collect();
+            let rows = rows_of(&m, &face_ids);
+            if rows.is_empty() {
+                continue;
+            }
+            let best = brute_force(&rows, n);
+            assert_eq!(sol.status, CoverStatus::Optimal, "trial {trial}");
+            assert_eq!(sol.chosen.len(), best, "trial {trial}: ILP vs brute force");
+            assert!(
+                covers(&rows, &sol.chosen),
+                "trial {trial}: the cover covers every coverable face"
+            );
+            assert!(sol.lp_bound <= best as f64 + 1e-9, "LP bound ≤ optimum");
+            assert!(best <= sol.greedy.len(), "optimum ≤ greedy");
+            assert!(covers(&rows, &sol.greedy));
+            assert_eq!(sol.gap, 0.0);
+        }
+    }
+
+    #[test]
+    fn partial_cover_is_optimal_against_brute_force() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(8);
+        for trial in 0..20 {
+            let n = rng.random_range(3..=12);
+            let faces = rng.random_range(10..50);
+            let cols: Vec<BitSet> = (0..n)
+                .map(|_| {
+                    let mut c = BitSet::new(faces);
+                    for f in 0..faces {
+                        if rng.random_bool(0.2) {
+                            c.set(f);
+                        }
+                    }
+                    c
+                })
+                .collect();
+            let m = VisibilityMatrix::from_columns(faces, cols.clone());
+            let all = BitSet::from_fn(faces, |_| true);
+            let target = rng.random_range(0.3..0.9);
+            let opts = CoverOptions {
+                coverage_target: Some(target),
+                ..CoverOptions::default()
+            };
+            let sol = solve(&m, &all, &opts);
+            let coverable = m.union_all().count();
+            let required = ((target * faces as f64).ceil() as usize).min(coverable);
+            let seen = |mask: u32| {
+                let mut u = BitSet::new(faces);
+                for (p, c) in cols.iter().enumerate() {
+                    if mask >> p & 1 == 1 {
+                        u.union_with(c);
+                    }
+                }
+                u.count()
+            };
+            let best = (0u32..1 << n)
+                .filter(|&mk| seen(mk) >= required)
+                .map(|mk| mk.count_ones() as usize)
+                .min()
+                .unwrap();
+            let mask: u32 = sol.chosen.iter().map(|&p| 1u32 << p).sum();
+            assert!(seen(mask) >= required, "trial {trial}: target met");
+            assert_eq!(sol.status, CoverStatus::Optimal);
+            assert_eq!(
+                sol.chosen.len(),
+                best,
+                "trial {trial}: partial ILP vs brute force"
+            );
+            assert!(sol.lp_bound <= best as f64 + 1e-9 && best <= sol.greedy.len());
+        }
+    }
+}

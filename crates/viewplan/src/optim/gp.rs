@@ -1,0 +1,153 @@
+//! The Gaussian-process surrogate of the BO of design §6: a Matérn 5/2 kernel whose length
+//! scales (one per dimension), signal and noise variances are fitted to the data by maximising
+//! the marginal likelihood (Nelder–Mead in log space). It works on ≤ 70 points in ≤ 10
+//! dimensions, where a dense Cholesky on nalgebra costs microseconds.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::nelder_mead::nelder_mead;
+
+/// A fitted Gaussian process on points in the unit cube.
+pub struct Gp {
+    x: Vec<Vec<f64>>,
+    chol: nalgebra::Cholesky<f64, nalgebra::Dyn>,
+    alpha: DVector<f64>,
+    inv_ls: Vec<f64>,
+    sf2: f64,
+    y_mean: f64,
+    pub(crate) y_std: f64,
+}
+
+/// log-hyperparameters: `[ln ℓ_1 … ln ℓ_d, ln σ_f², ln σ_n²]`.
+pub type Theta = Vec<f64>;
+
+fn theta_bounds(d: usize) -> Vec<[f64; 2]> {
+    let mut b = vec![[0.01f64.ln(), 5f64.ln()]; d];
+    b.push([0.05f64.ln(), 20f64.ln()]);
+    b.push([1e-8f64.ln(), 0.1f64.ln()]);
+    b
+}
+
+fn matern52(r: f64) -> f64 {
+    let s = 5f64.sqrt() * r;
+    (1.0 + s + s * s / 3.0) * (-s).exp()
+}
+
+fn scaled_distance(a: &[f64], b: &[f64], inv_ls: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .zip(inv_ls)
+        .map(|((x, y), l)| ((x - y) * l).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+impl Gp {
+    /// Negative log marginal likelihood of standardised `y` under `theta`, with the factors.
+    fn nll(
+        x: &[Vec<f64>],
+        y: &DVector<f64>,
+        theta: &Theta,
+    ) -> Option<(f64, nalgebra::Cholesky<f64, nalgebra::Dyn>, DVector<f64>)> {
+        let d = x[0].len();
+        let inv_ls: Vec<f64> = theta[..d].iter().map(|l| (-l).exp()).collect();
+        let sf2 = theta[d].exp();
+        let sn2 = theta[d + 1].exp();
+        let n = x.len();
+        let k = DMatrix::from_fn(n, n, |i, j| {
+            sf2 * matern52(scaled_distance(&x[i], &x[j], &inv_ls)) + if i == j { sn2 + 1e-10 } else { 0.0 }
+        });
+        let chol = k.cholesky()?;
+        let alpha = chol.solve(y);
+        let logdet: f64 = chol.l_dirty().diagonal().iter().map(|v| v.ln()).sum::<f64>() * 2.0;
+        let v = 0.5 * y.dot(&alpha) + 0.5 * logdet + 0.5 * n as f64 * (2.0 * std::f64::consts::PI).ln();
+        v.is_finite().then_some((v, chol, alpha))
+    }
+
+    /// Fits the GP to `(x, y)` (x in the unit cube), hyperparameters by maximum marginal
+    /// likelihood (Nelder–Mead in log space from `start`). Returns the GP and its θ.
+    pub fn fit(x: &[Vec<f64>], y: &[f64], start: Option<&Theta>, effort: usize) -> (Gp, Theta) {
+        let d = x[0].len();
+        let n = y.len() as f64;
+        let y_mean = y.iter().sum::<f64>() / n;
+        let var = y.iter().map(|v| (v - y_mean).powi(2)).sum::<f64>() / n;
+        let y_std = if var > 1e-24 { var.sqrt() } else { 1.0 };
+        let ys = DVector::from_iterator(y.len(), y.iter().map(|v| (v - y_mean) / y_std));
+        let bounds = theta_bounds(d);
+        let default: Theta = {
+            let mut t = vec![0.3f64.ln(); d];
+            t.push(0.0);
+            t.push(1e-4f64.ln());
+            t
+        };
+        let start = start.cloned().unwrap_or(default.clone());
+        let f = |t: &[f64]| Gp::nll(x, &ys, &t.to_vec()).map(|r| r.0).unwrap_or(1e300);
+        let (theta, _) = nelder_mead(&f, &start, &bounds, effort);
+        let (_, chol, alpha) = Gp::nll(x, &ys, &theta)
+            .or_else(|| Gp::nll(x, &ys, &default))
+            .unwrap_or_else(|| {
+                // A very large nugget always factors.
+                let mut t = default.clone();
+                t[d + 1] = 0.1f64.ln();
+                Gp::nll(x, &ys, &t).expect("a GP with a large nugget factors")
+            });
+        let inv_ls = theta[..d].iter().map(|l| (-l).exp()).collect();
+        (
+            Gp {
+                x: x.to_vec(),
+                chol,
+                alpha,
+                inv_ls,
+                sf2: theta[d].exp(),
+                y_mean,
+                y_std,
+            },
+            theta,
+        )
+    }
+
+    /// Posterior mean and standard deviation at `p` (unit cube), in the data's units.
+    pub fn predict(&self, p: &[f64]) -> (f64, f64) {
+        let k = DVector::from_iterator(
+            self.x.len(),
+            self.x
+                .iter()
+                .map(|xi| self.sf2 * matern52(scaled_distance(xi, p, &self.inv_ls))),
+        );
+        let mu = k.dot(&self.alpha);
+        let v = self
+            .chol
+            .l_dirty()
+            .solve_lower_triangular(&k)
+            .unwrap_or_else(|| k.clone());
+        let var = (self.sf2 - v.norm_squared()).max(1e-18);
+        (self.y_mean + self.y_std * mu, self.y_std * var.sqrt())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gp_interpolates_and_is_uncertain_away_from_data() {
+        // Data on the left half of the unit interval only.
+        let x: Vec<Vec<f64>> = (0..8).map(|i| vec![0.5 * i as f64 / 7.0]).collect();
+        let y: Vec<f64> = x.iter().map(|p| (6.0 * p[0]).sin()).collect();
+        let (gp, _) = Gp::fit(&x, &y, None, 80);
+        let mut sd_at_data: f64 = 0.0;
+        for (p, v) in x.iter().zip(&y) {
+            let (mu, sd) = gp.predict(p);
+            assert!((mu - v).abs() < 0.02 && sd < 0.05, "{mu} vs {v}, sd {sd}");
+            sd_at_data = sd_at_data.max(sd);
+        }
+        // Between two data points the mean follows the function.
+        let (mu, _) = gp.predict(&[0.25 / 7.0]);
+        assert!((mu - (6.0 * 0.25f64 / 7.0).sin()).abs() < 0.05);
+        // Far from every data point the posterior is uncertain: a standard deviation of the
+        // order of the data's spread, and far above the one at the data.
+        let (_, sd_far) = gp.predict(&[1.0]);
+        assert!(sd_far > 0.25 * gp.y_std, "sd {sd_far} vs data std {}", gp.y_std);
+        assert!(sd_far > 10.0 * sd_at_data, "sd {sd_far} vs {sd_at_data} at the data");
+    }
+}

@@ -1,0 +1,205 @@
+//! The pipeline of design §1, stage by stage: scene → candidates → feasibility → refinement →
+//! set cover → tour. [`check_candidates`] runs the first stages (the `candidates` and
+//! `refine` commands stop there); [`run`] runs them all and returns the [`Plan`].
+
+pub mod options;
+pub mod plan;
+pub mod progress;
+
+use std::time::Instant;
+
+use crate::candidates::{generate, Candidate, CandidateOptions};
+use crate::cover;
+use crate::error::Error;
+use crate::feasibility::FeasibleSet;
+use crate::refine::{self, Method};
+use crate::scene::Scene;
+use crate::tour::{plan_tour, TourOptions};
+use crate::visibility::Coverage;
+
+pub use options::{PlanInputs, PlanOptions, StageTimes};
+pub use plan::{Plan, PlanStep};
+pub use progress::{Progress, Quiet};
+
+/// The candidates and their feasibility: the first stages' result.
+pub struct CheckedCandidates {
+    pub scene: Scene,
+    pub candidates: Vec<Candidate>,
+    pub set: FeasibleSet,
+    pub seed: u64,
+    /// `setup`, `candidates` and `feasibility` are filled.
+    pub times: StageTimes,
+}
+
+impl CheckedCandidates {
+    /// Union coverage of `Φ` alone.
+    pub fn feasible_coverage(&self) -> Coverage {
+        self.scene.inspectable.coverage(&self.set.feasible_union())
+    }
+}
+
+/// Builds the scene, generates the candidates (design §4) and splits them into `Φ` and `Υ`
+/// (design §5).
+pub fn check_candidates(inputs: PlanInputs, options: &PlanOptions) -> Result<CheckedCandidates, Error> {
+    let t0 = Instant::now();
+    options.validate_candidates(&inputs.sensor)?;
+    let standoff = options.standoff_for(&inputs.sensor);
+    let scene = Scene::new(inputs.surface, inputs.sensor, inputs.cell)?;
+    let mut times = StageTimes {
+        setup: t0.elapsed().as_secs_f64(),
+        ..Default::default()
+    };
+    let t1 = Instant::now();
+    let candidates = generate(
+        &scene.surface,
+        &CandidateOptions {
+            count: options.ipcs,
+            standoff,
+            seed: options.seed,
+            oversampling: 20,
+        },
+    );
+    times.candidates = t1.elapsed().as_secs_f64();
+    let t2 = Instant::now();
+    let set = scene.checker(options.seed).check_all(&candidates);
+    times.feasibility = t2.elapsed().as_secs_f64();
+    Ok(CheckedCandidates {
+        scene,
+        candidates,
+        set,
+        seed: options.seed,
+        times,
+    })
+}
+
+/// Runs the pipeline: candidates → feasibility → refinement → set cover → tour.
+pub fn run(inputs: PlanInputs, options: &PlanOptions, progress: &dyn Progress) -> Result<Plan, Error> {
+    let t0 = Instant::now();
+    options.validate(&inputs.sensor)?;
+    progress.start("candidates and feasibility", 1);
+    let checked = check_candidates(inputs, options)?;
+    progress.finish();
+    let mut times = checked.times.clone();
+    let steps = match options.refine.method {
+        Method::Bo => checked.set.unfeasible.len() as u64,
+        _ => 1,
+    };
+    progress.start(&format!("refinement ({})", options.refine.method), steps);
+    let t = Instant::now();
+    let refinement = refine::refine(&checked.scene, &checked.set, &options.refine, &|| progress.step());
+    times.refine = t.elapsed().as_secs_f64();
+    progress.finish();
+    progress.start("set cover", 1);
+    let t = Instant::now();
+    let cover = cover::solve(&refinement.pool.visibility, &checked.scene.inspectable.mask, &options.cover);
+    times.cover = t.elapsed().as_secs_f64();
+    progress.finish();
+    progress.start("tour", 1);
+    let t = Instant::now();
+    let configs: Vec<Vec<f64>> = cover.chosen.iter().map(|&k| refinement.pool.q[k].clone()).collect();
+    let cell = &checked.scene.model.cell;
+    let tour = plan_tour(
+        &cell.home,
+        &configs,
+        &cell.chain.velocities(),
+        &TourOptions {
+            settle_time: cell.settle_time,
+            seed: checked.seed,
+            ..Default::default()
+        },
+    );
+    let visiting_order = tour.order.iter().map(|&i| cover.chosen[i]).collect();
+    times.tour = t.elapsed().as_secs_f64();
+    progress.finish();
+    times.total = t0.elapsed().as_secs_f64();
+    Ok(Plan {
+        candidates: checked,
+        refinement,
+        cover,
+        visiting_order,
+        tour,
+        options: *options,
+        times,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cell::Cell;
+    use crate::sensor::Sensor;
+    use crate::test_support::example_surface;
+
+    fn gear_plan(seed: u64) -> Plan {
+        let inputs = PlanInputs {
+            surface: example_surface("gear"),
+            sensor: Sensor::default(),
+            cell: Cell::default_stage(),
+        };
+        let mut options = PlanOptions {
+            ipcs: 16,
+            seed,
+            ..Default::default()
+        };
+        options.refine.seed = seed;
+        options.refine.bo.iterations = 8;
+        run(inputs, &options, &Quiet).unwrap()
+    }
+
+    #[test]
+    fn the_pipeline_plans_the_built_in_gear() {
+        let plan = gear_plan(1);
+        let scene = plan.scene();
+        let checked = &plan.candidates;
+        assert_eq!(checked.candidates.len(), 16);
+        assert_eq!(checked.set.feasible.len() + checked.set.unfeasible.len(), 16);
+        // The cover is optimal and sees everything the refined set sees.
+        assert_eq!(plan.cover.status, cover::CoverStatus::Optimal);
+        let pool = &plan.refinement.pool;
+        let mut pool_seen = pool.visibility.union_all();
+        pool_seen.intersect_with(&scene.inspectable.mask);
+        let mut plan_seen = plan.covered();
+        plan_seen.intersect_with(&scene.inspectable.mask);
+        assert_eq!(plan_seen, pool_seen);
+        // The visiting order is a permutation of the chosen poses.
+        let mut order = plan.visiting_order.clone();
+        order.sort_unstable();
+        assert_eq!(order, plan.cover.chosen);
+        // Steps: the coverage after the last pose is the plan's; newly seen faces add up.
+        let steps = plan.steps();
+        assert_eq!(steps.len(), plan.visiting_order.len());
+        assert_eq!(steps.last().unwrap().coverage_after, plan.coverage());
+        let newly: usize = steps.iter().map(|s| s.newly_seen).sum();
+        assert_eq!(newly, plan.coverage().faces);
+        for w in steps.windows(2) {
+            assert!(w[1].coverage_after.faces >= w[0].coverage_after.faces);
+        }
+        // Every chosen configuration is inside the limits and collision-free.
+        let checker = scene.checker(1);
+        for &k in &plan.visiting_order {
+            assert!(checker.valid(&pool.q[k]));
+        }
+        // Face hits count the chosen poses that see each face.
+        let hits = plan.face_hits();
+        for (f, &h) in hits.iter().enumerate() {
+            let expect = plan.visiting_order.iter().filter(|&&k| pool.visibility.column(k).get(f)).count();
+            assert_eq!(h as usize, expect);
+        }
+    }
+
+    #[test]
+    fn the_same_seed_gives_the_same_plan_and_bad_options_fail_early() {
+        let (a, b) = (gear_plan(2), gear_plan(2));
+        assert_eq!(a.visiting_order, b.visiting_order);
+        let qa: Vec<_> = a.visiting_order.iter().map(|&k| a.refinement.pool.q[k].clone()).collect();
+        let qb: Vec<_> = b.visiting_order.iter().map(|&k| b.refinement.pool.q[k].clone()).collect();
+        assert_eq!(qa, qb);
+        let inputs = PlanInputs {
+            surface: example_surface("parallelepiped"),
+            sensor: Sensor::default(),
+            cell: Cell::default_stage(),
+        };
+        let bad = PlanOptions { ipcs: 0, ..Default::default() };
+        assert!(matches!(run(inputs, &bad, &Quiet), Err(Error::InvalidOption { .. })));
+    }
+}

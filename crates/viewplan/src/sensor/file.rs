@@ -1,0 +1,128 @@
+//! Sensor files (TOML): every key overrides the default sensor's value; unknown keys are
+//! rejected with their name and line. Angles are `*_deg` fields, lengths metres.
+
+use std::path::Path;
+
+use serde::Deserialize;
+
+use super::{Projector, Sensor, SensorError, SensorProblem};
+
+impl Sensor {
+    /// Reads a sensor file: every key overrides the default's value.
+    pub fn from_toml_file(path: &Path) -> Result<Sensor, SensorError> {
+        let err = |problem| SensorError {
+            file: path.display().to_string(),
+            problem,
+        };
+        let text = std::fs::read_to_string(path).map_err(|e| err(SensorProblem::Unreadable(e.to_string())))?;
+        Sensor::from_toml_str(&text).map_err(err)
+    }
+
+    /// Parses sensor TOML over the default sensor.
+    pub fn from_toml_str(text: &str) -> Result<Sensor, SensorProblem> {
+        let file: SensorFile = toml::from_str(text).map_err(|e| SensorProblem::Syntax(e.to_string()))?;
+        let mut s = Sensor::default();
+        if let Some(n) = file.name {
+            s.name = n;
+        }
+        if let Some(c) = file.camera {
+            if let Some(r) = c.resolution {
+                s.camera.resolution = r;
+            }
+            if let Some(f) = c.fov_deg {
+                s.camera.fov = f.map(f64::to_radians);
+            }
+        }
+        if let Some(d) = file.depth_of_field {
+            if let Some(n) = d.near {
+                s.depth_of_field[0] = n;
+            }
+            if let Some(f) = d.far {
+                s.depth_of_field[1] = f;
+            }
+        }
+        if let Some(a) = file.max_incidence_deg {
+            s.max_incidence = a.to_radians();
+        }
+        if let Some(p) = file.projector {
+            if p.enabled == Some(false) {
+                s.projector = None;
+            } else {
+                let mut proj = s.projector.clone().unwrap_or(Projector {
+                    resolution: [1140, 912],
+                    fov: [45.23f64.to_radians(), 24.75f64.to_radians()],
+                    baseline: 0.137,
+                    tilt: (-15.0f64).to_radians(),
+                });
+                if let Some(r) = p.resolution {
+                    proj.resolution = r;
+                }
+                if let Some(f) = p.fov_deg {
+                    proj.fov = f.map(f64::to_radians);
+                }
+                if let Some(b) = p.baseline {
+                    proj.baseline = b;
+                }
+                if let Some(t) = p.tilt_deg {
+                    proj.tilt = t.to_radians();
+                }
+                s.projector = Some(proj);
+            }
+        }
+        s.validate()?;
+        Ok(s)
+    }
+
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SensorFile {
+    name: Option<String>,
+    camera: Option<CameraFile>,
+    projector: Option<ProjectorFile>,
+    depth_of_field: Option<DepthFile>,
+    max_incidence_deg: Option<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CameraFile {
+    resolution: Option<[u32; 2]>,
+    fov_deg: Option<[f64; 2]>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ProjectorFile {
+    enabled: Option<bool>,
+    resolution: Option<[u32; 2]>,
+    fov_deg: Option<[f64; 2]>,
+    baseline: Option<f64>,
+    tilt_deg: Option<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DepthFile {
+    near: Option<f64>,
+    far: Option<f64>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn toml_overrides_and_rejects_unknown_keys() {
+        let s = Sensor::from_toml_str("max_incidence_deg = 45\n[depth_of_field]\nnear = 0.3\n").unwrap();
+        assert!((s.max_incidence.to_degrees() - 45.0).abs() < 1e-12);
+        assert_eq!(s.depth_of_field, [0.3, 0.7]);
+        let e = Sensor::from_toml_str("[camera]\nresolution = [640, 480]\nfocal = 3\n").unwrap_err().to_string();
+        assert!(e.contains("focal") && e.contains("line 3"), "{e}");
+        let e = Sensor::from_toml_str("[depth_of_field]\nnear = 0.8\n").unwrap_err().to_string();
+        assert!(e.contains("near < far"), "{e}");
+        let s = Sensor::from_toml_str("[projector]\nenabled = false\n").unwrap();
+        assert!(s.projector.is_none());
+    }
+}

@@ -1,0 +1,23 @@
+//! Which faces a sensor pose measures (design §3): the visibility predicate, the visibility
+//! matrix `V` (eqs. 6–7) and coverage.
+//!
+//! - [`bvh`]: ray casting on the part's triangles (shadow segments, rendering rays).
+//! - [`occluder`]: the cell's solids that block the view.
+//! - [`predicate`]: conditions 1–5 for one face and one pose, a column, a matrix.
+//! - [`matrix`]: `V`, one bit column per pose.
+//! - [`coverage`]: `COV` by face count and by area over the inspectable set.
+//!
+//! Poses are independent, so matrices are computed in parallel over poses (rayon) and are
+//! identical at any thread count.
+
+pub mod bvh;
+pub mod coverage;
+pub mod matrix;
+pub mod occluder;
+pub mod predicate;
+
+pub use bvh::TriangleBvh;
+pub use coverage::{Coverage, InspectableSet};
+pub use matrix::VisibilityMatrix;
+pub use occluder::{Occluder, OccluderShape};
+pub use predicate::Visibility;

@@ -1,0 +1,184 @@
+//! Occluders of the cell (fixture, stage links, extra meshes) for condition 4 of design §3:
+//! does a shadow segment pass through a solid? Analytic boxes, cylinders and spheres are
+//! tested exactly in their own frames; meshes through their own BVH.
+
+use std::sync::Arc;
+
+use nalgebra::{Point3, Vector3};
+
+use super::bvh::TriangleBvh;
+use crate::geometry::Pose;
+use crate::mesh::MeshError;
+use crate::shape::{Shape, ShapeMesh};
+use crate::surface::Surface;
+
+/// The shape of an occluder, in its own frame.
+#[derive(Debug)]
+pub enum OccluderShape {
+    /// A box centred on its frame's origin, with these half extents.
+    Cuboid { half_extents: Vector3<f64> },
+    /// A solid cylinder about its frame's z axis, centred on the origin.
+    Cylinder { radius: f64, half_height: f64 },
+    /// A solid sphere about the origin.
+    Sphere { radius: f64 },
+    /// A triangle mesh with its own BVH.
+    Mesh(TriangleBvh),
+}
+
+impl OccluderShape {
+    /// The occluder of a primitive shape, or of a mesh shape whose triangles are `mesh`
+    /// (loaded once by the caller, who may need them for collisions too).
+    pub fn of(shape: &Shape, mesh: Option<&ShapeMesh>) -> Result<OccluderShape, MeshError> {
+        Ok(match shape {
+            Shape::Box { size } => OccluderShape::Cuboid {
+                half_extents: Vector3::from(*size) * 0.5,
+            },
+            Shape::Cylinder { radius, length } => OccluderShape::Cylinder {
+                radius: *radius,
+                half_height: 0.5 * length,
+            },
+            Shape::Sphere { radius } => OccluderShape::Sphere { radius: *radius },
+            Shape::Mesh { path, scale } => {
+                let loaded;
+                let m = match mesh {
+                    Some(m) => m,
+                    None => {
+                        loaded = ShapeMesh::load(path, scale)?;
+                        &loaded
+                    }
+                };
+                OccluderShape::Mesh(TriangleBvh::new(&m.corners()))
+            }
+        })
+    }
+}
+
+/// An occluder placed in the object frame: `pose` is the shape's frame in `O`.
+#[derive(Clone, Debug)]
+pub struct Occluder {
+    pub shape: Arc<OccluderShape>,
+    pub pose: Pose,
+}
+
+impl Occluder {
+    pub fn new(shape: Arc<OccluderShape>, pose: Pose) -> Self {
+        Occluder { shape, pose }
+    }
+
+    /// A surface (e.g. an extra occluder mesh, already in the object frame) as an occluder.
+    pub fn of_surface(surface: &Surface) -> Self {
+        Occluder::new(
+            Arc::new(OccluderShape::Mesh(TriangleBvh::of_surface(surface))),
+            Pose::identity(),
+        )
+    }
+
+    /// Does the segment `a → b` (object frame) pass through the occluder?
+    pub fn blocks(&self, a: &Point3<f64>, b: &Point3<f64>) -> bool {
+        let inv = self.pose.inverse();
+        let (a, b) = (inv * a, inv * b);
+        let d = b - a;
+        match &*self.shape {
+            OccluderShape::Cuboid { half_extents } => {
+                let mut t = (0.0f64, 1.0f64);
+                for k in 0..3 {
+                    match clip_to_slab(a[k], d[k], half_extents[k], t) {
+                        Some(inside) => t = inside,
+                        None => return false,
+                    }
+                }
+                true
+            }
+            OccluderShape::Cylinder { radius, half_height } => {
+                let Some((t0, t1)) = clip_to_slab(a.z, d.z, *half_height, (0.0, 1.0)) else {
+                    return false;
+                };
+                let qa = d.x * d.x + d.y * d.y;
+                let qb = 2.0 * (a.x * d.x + a.y * d.y);
+                let qc = a.x * a.x + a.y * a.y - radius * radius;
+                interval_overlaps_quadratic(qa, qb, qc, t0, t1)
+            }
+            OccluderShape::Sphere { radius } => {
+                let qa = d.norm_squared();
+                let qb = 2.0 * a.coords.dot(&d);
+                let qc = a.coords.norm_squared() - radius * radius;
+                interval_overlaps_quadratic(qa, qb, qc, 0.0, 1.0)
+            }
+            OccluderShape::Mesh(bvh) => !bvh.segment_clear(&a, &b),
+        }
+    }
+}
+
+/// The part `[t0, t1]` of the segment `a + t·d` inside the slab `|x| ≤ h` of one axis, or
+/// `None` when it misses the slab (the slab test of boxes and cylinders' end caps).
+fn clip_to_slab(a: f64, d: f64, h: f64, (t0, t1): (f64, f64)) -> Option<(f64, f64)> {
+    if d.abs() < 1e-300 {
+        return (a.abs() <= h).then_some((t0, t1));
+    }
+    let (mut ta, mut tb) = ((-h - a) / d, (h - a) / d);
+    if ta > tb {
+        std::mem::swap(&mut ta, &mut tb);
+    }
+    let (t0, t1) = (t0.max(ta), t1.min(tb));
+    (t0 <= t1).then_some((t0, t1))
+}
+
+/// Is `q(t) = qa·t² + qb·t + qc ≤ 0` for some `t ∈ [t0, t1]`?
+fn interval_overlaps_quadratic(qa: f64, qb: f64, qc: f64, t0: f64, t1: f64) -> bool {
+    if qa < 1e-300 {
+        return qc <= 0.0 || qb * t0 + qc <= 0.0 || qb * t1 + qc <= 0.0;
+    }
+    let disc = qb * qb - 4.0 * qa * qc;
+    if disc < 0.0 {
+        return false;
+    }
+    let s = disc.sqrt();
+    let (r0, r1) = ((-qb - s) / (2.0 * qa), (-qb + s) / (2.0 * qa));
+    r0 <= t1 && r1 >= t0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn box_blocks_exactly_the_segments_through_it() {
+        let b = Occluder::new(
+            Arc::new(OccluderShape::of(&Shape::Box { size: [0.2, 0.1, 0.02] }, None).unwrap()),
+            Pose::translation(0.0, 0.0, 0.5),
+        );
+        // Straight through the middle, through a corner region, past an edge, stopping short.
+        assert!(b.blocks(&Point3::new(0.0, 0.0, 0.0), &Point3::new(0.0, 0.0, 1.0)));
+        assert!(b.blocks(&Point3::new(0.099, 0.049, 0.0), &Point3::new(0.099, 0.049, 1.0)));
+        assert!(!b.blocks(&Point3::new(0.101, 0.0, 0.0), &Point3::new(0.101, 0.0, 1.0)));
+        assert!(!b.blocks(&Point3::new(0.0, 0.0, 0.0), &Point3::new(0.0, 0.0, 0.489)));
+        // Parallel to a face, inside and outside its slab.
+        assert!(b.blocks(&Point3::new(-1.0, 0.0, 0.5), &Point3::new(1.0, 0.0, 0.5)));
+        assert!(!b.blocks(&Point3::new(-1.0, 0.0, 0.52), &Point3::new(1.0, 0.0, 0.52)));
+    }
+
+    #[test]
+    fn occluder_primitives_match_geometry() {
+        let cyl = Occluder::new(
+            Arc::new(OccluderShape::Cylinder {
+                radius: 0.01,
+                half_height: 0.02,
+            }),
+            Pose::identity(),
+        );
+        assert!(cyl.blocks(&Point3::new(-1.0, 0.0, 0.0), &Point3::new(1.0, 0.0, 0.0)));
+        assert!(!cyl.blocks(&Point3::new(-1.0, 0.011, 0.0), &Point3::new(1.0, 0.011, 0.0)));
+        assert!(!cyl.blocks(&Point3::new(-1.0, 0.0, 0.021), &Point3::new(1.0, 0.0, 0.021)));
+        assert!(cyl.blocks(&Point3::new(0.0, 0.0, -1.0), &Point3::new(0.0, 0.0, 1.0)));
+        assert!(
+            !cyl.blocks(&Point3::new(0.0, 0.0, 0.5), &Point3::new(0.0, 0.0, 0.03)),
+            "segment ends before it"
+        );
+        let sph = Occluder::new(
+            Arc::new(OccluderShape::Sphere { radius: 0.1 }),
+            Pose::translation(1.0, 0.0, 0.0),
+        );
+        assert!(sph.blocks(&Point3::new(0.0, 0.0, 0.0), &Point3::new(2.0, 0.05, 0.0)));
+        assert!(!sph.blocks(&Point3::new(0.0, 0.0, 0.0), &Point3::new(2.0, 0.25, 0.0)));
+    }
+}

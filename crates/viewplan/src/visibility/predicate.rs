@@ -1,0 +1,384 @@
+//! The visibility predicate of design §3, conditions 1–5: is face `i` measured from the camera
+//! pose `H_O_C`? Every test runs in the object frame `O`. Cheap tests come first — depth of
+//! field, image bounds, incidence, then the same for the projector — and only faces that pass
+//! them cast shadow segments: one to the camera centre, then (if clear) one to the projector
+//! centre, starting at `p_i + ε·n_i` with `ε = 1e-4 ×` the part's bounding-box diagonal.
+
+use nalgebra::{Point3, Vector3};
+use rayon::prelude::*;
+
+use super::bvh::TriangleBvh;
+use super::matrix::VisibilityMatrix;
+use super::occluder::Occluder;
+use crate::bitset::BitSet;
+use crate::geometry::Pose;
+use crate::sensor::Sensor;
+use crate::surface::Surface;
+
+/// A sensor's viewing cone, with the constants of conditions 1–3 precomputed.
+#[derive(Clone, Copy, Debug)]
+struct Cone {
+    tan_x: f64,
+    tan_y: f64,
+    near: f64,
+    far: f64,
+}
+
+/// The visibility predicate for one part and one sensor.
+pub struct Visibility {
+    bvh: TriangleBvh,
+    centroids: Vec<Point3<f64>>,
+    normals: Vec<Vector3<f64>>,
+    eps: f64,
+    camera: Cone,
+    projector: Option<(Cone, Pose)>,
+    cos_max: f64,
+}
+
+impl Visibility {
+    /// Builds the BVH of the part and precomputes the sensor's constants.
+    pub fn new(surface: &Surface, sensor: &Sensor) -> Self {
+        let camera = Cone {
+            tan_x: (0.5 * sensor.camera.fov[0]).tan(),
+            tan_y: (0.5 * sensor.camera.fov[1]).tan(),
+            near: sensor.depth_of_field[0],
+            far: sensor.depth_of_field[1],
+        };
+        let projector = sensor.projector.as_ref().map(|p| {
+            (
+                Cone {
+                    tan_x: (0.5 * p.fov[0]).tan(),
+                    tan_y: (0.5 * p.fov[1]).tan(),
+                    near: 0.0,
+                    far: f64::INFINITY,
+                },
+                p.in_camera(),
+            )
+        });
+        Visibility {
+            bvh: TriangleBvh::of_surface(surface),
+            centroids: surface.centroids.clone(),
+            normals: surface.normals.clone(),
+            eps: 1e-4 * surface.diagonal(),
+            camera,
+            projector,
+            cos_max: sensor.max_incidence.cos(),
+        }
+    }
+
+    pub fn face_count(&self) -> usize {
+        self.centroids.len()
+    }
+
+    /// The part's BVH (for rendering).
+    pub fn bvh(&self) -> &TriangleBvh {
+        &self.bvh
+    }
+
+    /// Conditions 1–3 for one device (camera or projector) at pose `device_in_object`
+    /// (`world_to_device` is its inverse), without occlusion.
+    #[inline]
+    fn in_cone(
+        &self,
+        cone: &Cone,
+        world_to_device: &Pose,
+        centre: &Point3<f64>,
+        p: &Point3<f64>,
+        n: &Vector3<f64>,
+    ) -> bool {
+        let q = world_to_device * p;
+        if !(q.z >= cone.near && q.z <= cone.far) || q.z <= 0.0 {
+            return false;
+        }
+        if q.x.abs() > cone.tan_x * q.z || q.y.abs() > cone.tan_y * q.z {
+            return false;
+        }
+        let u = centre - p;
+        n.dot(&u) >= self.cos_max * u.norm()
+    }
+
+    #[inline]
+    fn clear(&self, from: &Point3<f64>, to: &Point3<f64>, occluders: &[Occluder]) -> bool {
+        self.bvh.segment_clear(from, to) && !occluders.iter().any(|o| o.blocks(from, to))
+    }
+
+    /// The visibility predicate (conditions 1–5) for a point `p` with unit normal `n` on the
+    /// part, from the camera pose `camera_in_object` (`H_O_C`), with cell occluders.
+    pub fn point_visible(
+        &self,
+        p: &Point3<f64>,
+        n: &Vector3<f64>,
+        camera_in_object: &Pose,
+        occluders: &[Occluder],
+    ) -> bool {
+        let ctx = PoseContext::new(self, camera_in_object);
+        self.visible_with(&ctx, p, n, occluders)
+    }
+
+    #[inline]
+    fn visible_with(
+        &self,
+        ctx: &PoseContext,
+        p: &Point3<f64>,
+        n: &Vector3<f64>,
+        occluders: &[Occluder],
+    ) -> bool {
+        if !self.in_cone(&self.camera, &ctx.to_camera, &ctx.camera_centre, p, n) {
+            return false;
+        }
+        if let (Some((cone, _)), Some((to_p, centre))) = (&self.projector, &ctx.projector) {
+            if !self.in_cone(cone, to_p, centre, p, n) {
+                return false;
+            }
+        }
+        let start = p + n * self.eps;
+        if !self.clear(&ctx.camera_centre, &start, occluders) {
+            return false;
+        }
+        if let Some((_, centre)) = &ctx.projector {
+            if !self.clear(centre, &start, occluders) {
+                return false;
+            }
+        }
+        true
+    }
+
+    /// The faces of `faces` (indices, in the order given) that pass the predicate.
+    fn visible_faces<'a>(
+        &'a self,
+        ctx: &'a PoseContext,
+        faces: &'a [u32],
+        occluders: &'a [Occluder],
+    ) -> impl Iterator<Item = usize> + 'a {
+        faces
+            .iter()
+            .map(|&i| i as usize)
+            .filter(move |&i| self.visible_with(ctx, &self.centroids[i], &self.normals[i], occluders))
+    }
+
+    /// Column `c` of `V` for one camera pose: the faces it sees (eq. 7). Faces are visited in
+    /// BVH leaf order, so consecutive shadow segments traverse the same nodes.
+    pub fn column(&self, camera_in_object: &Pose, occluders: &[Occluder]) -> BitSet {
+        let ctx = PoseContext::new(self, camera_in_object);
+        let mut col = BitSet::new(self.face_count());
+        for i in self.visible_faces(&ctx, self.bvh.leaf_order(), occluders) {
+            col.set(i);
+        }
+        col
+    }
+
+    /// The same column as [`column`](Self::column), with the faces split among threads: for
+    /// one pose at a time (refinement), where parallelism over poses is not available.
+    pub fn column_parallel(&self, camera_in_object: &Pose, occluders: &[Occluder]) -> BitSet {
+        let ctx = PoseContext::new(self, camera_in_object);
+        let order = self.bvh.leaf_order();
+        let chunk = order.len().div_ceil(32).max(256);
+        let seen: Vec<Vec<usize>> = order
+            .par_chunks(chunk)
+            .map(|faces| self.visible_faces(&ctx, faces, occluders).collect())
+            .collect();
+        let mut col = BitSet::new(self.face_count());
+        for i in seen.into_iter().flatten() {
+            col.set(i);
+        }
+        col
+    }
+
+    /// `V` (eq. 6) for a list of camera poses sharing one set of occluders (parallel over
+    /// poses, the same at any thread count).
+    pub fn matrix(&self, poses: &[Pose], occluders: &[Occluder]) -> VisibilityMatrix {
+        let columns = poses.par_iter().map(|p| self.column(p, occluders)).collect();
+        VisibilityMatrix::from_columns(self.face_count(), columns)
+    }
+}
+
+/// Per-pose constants: the camera (and projector) centre and inverse pose.
+struct PoseContext {
+    to_camera: Pose,
+    camera_centre: Point3<f64>,
+    projector: Option<(Pose, Point3<f64>)>,
+}
+
+impl PoseContext {
+    fn new(vis: &Visibility, camera_in_object: &Pose) -> Self {
+        let projector = vis.projector.as_ref().map(|(_, h_c_p)| {
+            let h_o_p = camera_in_object * h_c_p;
+            (h_o_p.inverse(), Point3::from(h_o_p.translation.vector))
+        });
+        PoseContext {
+            to_camera: camera_in_object.inverse(),
+            camera_centre: Point3::from(camera_in_object.translation.vector),
+            projector,
+        }
+    }
+}
+
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+
+    use super::*;
+    use crate::geometry::{sphere_poses, viewing_frame};
+    use crate::test_support::{at_one_and_two_threads, cube, example_surface};
+    use crate::visibility::occluder::OccluderShape;
+
+    fn camera_only(max_incidence_deg: f64) -> Sensor {
+        Sensor {
+            projector: None,
+            max_incidence: max_incidence_deg.to_radians(),
+            ..Default::default()
+        }
+    }
+
+    fn seen(col: &BitSet) -> Vec<usize> {
+        col.ones().collect()
+    }
+
+    #[test]
+    fn cube_head_on_sees_exactly_its_top() {
+        let s = cube();
+        let vis = Visibility::new(&s, &camera_only(60.0));
+        // 0.5 m above the top face (z = 0.05), looking down.
+        let pose = viewing_frame(Point3::new(0.0, 0.0, 0.55), -Vector3::z());
+        let col = vis.column(&pose, &[]);
+        let expect: Vec<usize> = (0..s.face_count()).filter(|&i| s.normals[i].z > 0.99).collect();
+        assert_eq!(expect.len(), 2);
+        assert_eq!(seen(&col), expect);
+    }
+
+    #[test]
+    fn cube_diagonal_pose_sees_what_the_geometry_says() {
+        let s = cube();
+        // Camera on the (1, 0, 1) diagonal through the centre, 0.5 m away: the +x and +z
+        // sides face it at 45°, the others at 90° or more. With θ_max = 60° exactly the four
+        // triangles of +x and +z are seen; with θ_max = 40° none.
+        let d = Vector3::new(1.0, 0.0, 1.0).normalize();
+        let pose = viewing_frame(Point3::from(d * 0.5), -d);
+        let vis = Visibility::new(&s, &camera_only(60.0));
+        let col = vis.column(&pose, &[]);
+        // Hand-computed: each centroid p of the +x side is at (0.05, ±0.0167, ±0.0167); the
+        // direction to the camera makes an angle < 60° with (1,0,0) since the camera sits at
+        // 45° and 0.5 m ≫ the cube. Same for +z.
+        let expect: Vec<usize> = (0..s.face_count())
+            .filter(|&i| s.normals[i].x > 0.99 || s.normals[i].z > 0.99)
+            .collect();
+        assert_eq!(expect.len(), 4);
+        assert_eq!(seen(&col), expect);
+        let vis40 = Visibility::new(&s, &camera_only(40.0));
+        assert!(seen(&vis40.column(&pose, &[])).is_empty());
+    }
+
+    #[test]
+    fn occluding_plate_hides_and_moved_aside_shows() {
+        let s = cube();
+        let vis = Visibility::new(&s, &camera_only(60.0));
+        let pose = viewing_frame(Point3::new(0.0, 0.0, 0.55), -Vector3::z());
+        let plate = Arc::new(OccluderShape::Cuboid {
+            half_extents: Vector3::new(0.1, 0.1, 0.002),
+        });
+        let between = Occluder::new(plate.clone(), Pose::translation(0.0, 0.0, 0.3));
+        assert!(vis.column(&pose, &[between]).count() == 0);
+        let aside = Occluder::new(plate, Pose::translation(0.3, 0.0, 0.3));
+        assert_eq!(vis.column(&pose, &[aside]).count(), 2);
+        // The same with a mesh plate (two triangles) instead of an analytic box.
+        let q = |x: f64, y: f64| Point3::new(x, y, 0.3);
+        let mesh = TriangleBvh::new(&[
+            [q(-0.1, -0.1), q(0.1, -0.1), q(0.1, 0.1)],
+            [q(-0.1, -0.1), q(0.1, 0.1), q(-0.1, 0.1)],
+        ]);
+        let m = Arc::new(OccluderShape::Mesh(mesh));
+        assert_eq!(
+            vis.column(&pose, &[Occluder::new(m.clone(), Pose::identity())])
+                .count(),
+            0
+        );
+        assert_eq!(
+            vis.column(&pose, &[Occluder::new(m, Pose::translation(0.25, 0.0, 0.0))])
+                .count(),
+            2
+        );
+    }
+
+    #[test]
+    fn depth_of_field_and_image_borders() {
+        let s = cube();
+        let sensor = camera_only(60.0);
+        let vis = Visibility::new(&s, &sensor);
+        // Top-face centroids sit at z = 0.05, offset ±h/3 in x and y from the axis.
+        let top: Vec<usize> = (0..s.face_count()).filter(|&i| s.normals[i].z > 0.99).collect();
+        let down = -Vector3::z();
+        let (near, far) = (sensor.depth_of_field[0], sensor.depth_of_field[1]);
+        for &i in &top {
+            let c = s.centroids[i];
+            let dz = 1e-6;
+            // Put the camera right above centroid i so only depth matters for it.
+            let at = |z: f64| viewing_frame(Point3::new(c.x, c.y, z), down);
+            assert!(vis.column(&at(c.z + near + dz), &[]).get(i), "just inside d_near");
+            assert!(
+                !vis.column(&at(c.z + near - dz), &[]).get(i),
+                "just outside d_near"
+            );
+            assert!(vis.column(&at(c.z + far - dz), &[]).get(i), "just inside d_far");
+            assert!(!vis.column(&at(c.z + far + dz), &[]).get(i), "just outside d_far");
+        }
+        // Image borders: camera at height H above the top, shifted in x so that centroid i
+        // projects just inside / outside |x/z| = tan(fx/2). Camera x is world −x looking down
+        // with y = world +y, so a world-x offset is a camera-x offset.
+        let tx = (0.5 * sensor.camera.fov[0]).tan();
+        let ty = (0.5 * sensor.camera.fov[1]).tan();
+        let i = top[0];
+        let c = s.centroids[i];
+        let h = 0.5;
+        for (inside, f) in [(true, 0.999), (false, 1.001)] {
+            let pose = viewing_frame(Point3::new(c.x + f * tx * h, c.y, c.z + h), down);
+            assert_eq!(vis.column(&pose, &[]).get(i), inside, "x border, factor {f}");
+            let pose = viewing_frame(Point3::new(c.x, c.y + f * ty * h, c.z + h), down);
+            assert_eq!(vis.column(&pose, &[]).get(i), inside, "y border, factor {f}");
+        }
+    }
+
+    #[test]
+    fn projector_shadow_hides_a_face_the_camera_sees() {
+        let s = cube();
+        let sensor = Sensor::default(); // with projector at +137 mm on camera x
+        let vis = Visibility::new(&s, &sensor);
+        let pose = viewing_frame(Point3::new(0.0, 0.0, 0.55), -Vector3::z());
+        assert_eq!(vis.column(&pose, &[]).count(), 2, "both devices see the top");
+        // A thin post between the projector and the top face but off the camera's lines of
+        // sight: camera x is world −x here, so the projector sits at world x = −0.137.
+        let h_o_p = pose * sensor.projector.as_ref().unwrap().in_camera();
+        let proj = Point3::from(h_o_p.translation.vector);
+        let mid = nalgebra::center(&proj, &Point3::new(0.0, 0.0, 0.05));
+        let blocker = Occluder::new(
+            Arc::new(OccluderShape::Cuboid {
+                half_extents: Vector3::new(0.02, 0.08, 0.01),
+            }),
+            Pose::translation(mid.x, mid.y, mid.z),
+        );
+        // The camera's segments (x within ±0.033) pass clear of the blocker (x ≈ −0.069 ± 0.02
+        // at that height) — checked here, not assumed.
+        let cam_only = Visibility::new(&s, &camera_only(60.0));
+        assert_eq!(cam_only.column(&pose, std::slice::from_ref(&blocker)).count(), 2);
+        assert_eq!(vis.column(&pose, &[blocker]).count(), 0);
+    }
+
+    #[test]
+    fn same_matrix_with_one_and_two_threads() {
+        let s = example_surface("hirth");
+        let vis = Visibility::new(&s, &Sensor::default());
+        let poses = sphere_poses(s.bbox_center(), 0.525, 24);
+        let (one, two) = at_one_and_two_threads(|| vis.matrix(&poses, &[]));
+        assert_eq!(one, two);
+        assert!(one.union_all().count() > s.face_count() / 2);
+    }
+
+    #[test]
+    fn parallel_column_equals_sequential() {
+        let s = example_surface("gear");
+        let vis = Visibility::new(&s, &Sensor::default());
+        for p in sphere_poses(s.bbox_center(), 0.5, 10) {
+            assert_eq!(vis.column(&p, &[]), vis.column_parallel(&p, &[]));
+        }
+    }
+}
