@@ -6,8 +6,10 @@ use std::process::Command;
 
 use viewplan::geometry::{pose_from_rows, RowMajor4};
 use viewplan::sensor::Sensor;
-use viewplan::surface::{MeshInput, MeshOptions, Surface};
-use viewplan::visibility::{InspectableSet, Occluder, Visibility};
+use viewplan::mesh::MeshOptions;
+use viewplan::shape::PlacedShape;
+use viewplan::surface::{MeshInput, Surface};
+use viewplan::visibility::{InspectableSet, Occluder, OccluderShape, Visibility};
 
 fn viewplan(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_viewplan"))
@@ -56,7 +58,7 @@ fn plan_coverage_rechecks_from_the_plan_file_alone() {
     let set = InspectableSet::of(&surface);
     let limits: Vec<[f64; 2]> = serde_json::from_value(doc["inputs"]["cell"]["limits"].clone()).unwrap();
     let names: Vec<String> = serde_json::from_value(doc["inputs"]["cell"]["joints"].clone()).unwrap();
-    let mut seen = viewplan::visibility::BitColumn::new(surface.face_count());
+    let mut seen = viewplan::bitset::BitSet::new(surface.face_count());
     let poses = doc["poses"].as_array().unwrap();
     assert_eq!(poses.len() as u64, doc["totals"]["ofips"].as_u64().unwrap());
     for p in poses {
@@ -67,10 +69,9 @@ fn plan_coverage_rechecks_from_the_plan_file_alone() {
             .unwrap()
             .iter()
             .map(|o| {
-                let o: viewplan::plan::OccluderOut = serde_json::from_value(o.clone()).unwrap();
-                let (g, at) = o.geometry().unwrap();
-                let (_, _, shape) = viewplan::cell::shapes_of(&g).unwrap();
-                Occluder::new(shape, at)
+                let placed: PlacedShape = serde_json::from_value(o.clone()).unwrap();
+                let shape = OccluderShape::of(&placed.shape, None).unwrap();
+                Occluder::new(std::sync::Arc::new(shape), placed.pose().unwrap())
             })
             .collect();
         let col = vis.column(&pose, &occluders);

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 
 use crate::cell::Cell;
 use crate::feasibility::FeasibleSet;
+use crate::geometry::Pose;
 use crate::mesh::{cross, dot, sub, MeshOptions, RawMesh, Units, UpAxis};
 use crate::pipeline::{check_candidates, PlanInputs, PlanOptions};
 use crate::scene::Scene;
@@ -126,4 +127,10 @@ pub fn assert_closed_oriented(name: &str, m: &RawMesh) -> f64 {
         assert!(dot(n, n).sqrt() > 1e-9, "{name}: degenerate triangle");
     }
     vol
+}
+
+/// Two poses agree to `tol` in every entry of their 4×4 matrices.
+pub fn assert_pose(a: &Pose, b: &Pose, tol: f64) {
+    let d = (a.to_homogeneous() - b.to_homogeneous()).abs().max();
+    assert!(d < tol, "poses differ by {d}:\n{a}\n{b}");
 }

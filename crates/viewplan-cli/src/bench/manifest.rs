@@ -84,7 +84,7 @@ mod tests {
         std::fs::write(&m, text).unwrap();
         std::fs::write(
             dir.path().join("box.stl"),
-            viewplan::mesh::write::to_binary_stl(&viewplan::parts::parallelepiped(20.0, 20.0, 20.0)),
+            viewplan::mesh::write::to_binary_stl(&viewplan::parts::parallelepiped(20.0, 40.0, 10.0)),
         )
         .unwrap();
         read_manifest(&m)
@@ -93,16 +93,18 @@ mod tests {
     #[test]
     fn reads_files_relative_to_the_manifest_and_built_in_parts() {
         let list = read(
-            "[[object]]\nname = \"box\"\nfile = \"box.stl\"\nunits = \"mm\"\nscale = 2.0\nipcs = 7\n\n\
-             [[object]]\nname = \"g\"\nexample = \"gear\"\nup = \"-z\"\nipcs = 9\n",
+            "[[object]]\nname = \"box\"\nfile = \"box.stl\"\nunits = \"mm\"\nup = \"+y\"\nscale = 2.0\nipcs = 7\n\n\
+             [[object]]\nname = \"g\"\nexample = \"gear\"\nipcs = 9\n",
         )
         .unwrap();
         assert_eq!(list.len(), 2);
         let (o, s) = &list[0];
         assert_eq!((o.name.as_str(), o.ipcs), ("box", 7));
-        // 20 mm × 2 = 40 mm.
+        // The file's y (40 mm) points up, scaled by 2: 80 mm tall; x stays 20 mm × 2.
+        assert!(((s.bbox_max.z - s.bbox_min.z) - 0.08).abs() < 1e-9);
         assert!(((s.bbox_max.x - s.bbox_min.x) - 0.04).abs() < 1e-9);
-        assert_eq!(list[1].1.source.up, UpAxis::NegZ);
+        assert_eq!(s.source.up, UpAxis::PosY);
+        assert_eq!(list[1].1.source.path, "example:gear");
     }
 
     #[test]

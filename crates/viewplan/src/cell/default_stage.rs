@@ -138,6 +138,7 @@ impl Cell {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_support::assert_pose;
 
     #[test]
     fn default_stage_fk_by_hand() {

@@ -128,7 +128,8 @@ mod tests {
     use super::*;
     use crate::cell::Cell;
     use crate::sensor::Sensor;
-    use crate::test_support::example_surface;
+    use crate::cell::Setup;
+    use crate::test_support::{example_surface, shared_path};
 
     fn gear_plan(seed: u64) -> Plan {
         let inputs = PlanInputs {
@@ -201,5 +202,39 @@ mod tests {
         };
         let bad = PlanOptions { ipcs: 0, ..Default::default() };
         assert!(matches!(run(inputs, &bad, &Quiet), Err(Error::InvalidOption { .. })));
+    }
+
+    #[test]
+    #[ignore = "reads ../shared/robots: run with `cargo test -- --ignored` beside ../shared"]
+    fn moving_sensor_on_a_ur5() {
+        shared_path("robots/ur5/ur5.urdf");
+        let cell_path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../cells/ur5_moving_sensor.toml");
+        let cell = Cell::from_toml_file(&cell_path).unwrap();
+        assert_eq!(cell.setup, Setup::MovingSensor);
+        assert_eq!(cell.chain.dof(), 6);
+        let inputs = PlanInputs {
+            surface: example_surface("parallelepiped"),
+            sensor: Sensor::default(),
+            cell,
+        };
+        let options = PlanOptions {
+            ipcs: 12,
+            ..Default::default()
+        };
+        let checked = check_candidates(inputs, &options).unwrap();
+        let set = &checked.set;
+        assert_eq!(set.feasible.len() + set.unfeasible.len(), 12);
+        assert!(!set.feasible.is_empty(), "the UR5 reaches some views of the box");
+        let model = &checked.scene.model;
+        for &j in &set.feasible {
+            let k = &set.checks[j];
+            // Moving sensor: the object stays put and the camera moves with q.
+            let moved = model.object_in_world(&k.q).to_homogeneous() - model.object_in_world(&model.cell.home).to_homogeneous();
+            assert!(moved.abs().max() < 1e-15);
+            assert!(k.bounded.direction_error <= 2f64.to_radians());
+            assert_eq!(model.collision(&k.q), None);
+        }
+        // At home the arm is clear of the part and the table.
+        assert_eq!(model.collision(&model.cell.home), None);
     }
 }

@@ -71,6 +71,8 @@ impl Surface {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::mesh::RawMesh;
+    use nalgebra::{Point3, Vector3};
 
     fn write(dir: &Path, name: &str, bytes: &[u8]) -> PathBuf {
         let p = dir.join(name);
@@ -262,12 +264,9 @@ mod tests {
     }
 
     #[test]
-    fn shared_meshes_load_when_present() {
-        let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/meshes/classic/stanford_bunny.obj");
-        if !p.exists() {
-            eprintln!("skipped: {} is absent", p.display());
-            return;
-        }
+    #[ignore = "reads ../shared/meshes: run with `cargo test -- --ignored` beside ../shared"]
+    fn the_shared_rabbit_loads_in_metres_with_y_up() {
+        let p = crate::test_support::shared_path("meshes/classic/stanford_bunny.obj");
         let s = Surface::load_file(
             &p,
             &MeshOptions {

@@ -78,13 +78,13 @@ mod tests {
         let set = InspectableSet::of(&s);
         // The bottom two faces sit on the fixture.
         assert_eq!(set.count, 10);
-        let top = BitColumn::from_fn(s.face_count(), |i| s.normals[i].z > 0.99);
+        let top = BitSet::from_fn(s.face_count(), |i| s.normals[i].z > 0.99);
         let c = set.coverage(&top);
         assert_eq!(c.faces, 2);
         assert!((c.count - 0.2).abs() < 1e-12);
         assert!((c.area - 0.2).abs() < 1e-12);
         // A fixture face counts for nothing.
-        let bottom = BitColumn::from_fn(s.face_count(), |i| s.normals[i].z < -0.99);
+        let bottom = BitSet::from_fn(s.face_count(), |i| s.normals[i].z < -0.99);
         assert_eq!(set.coverage(&bottom).faces, 0);
     }
 }

@@ -1,0 +1,78 @@
+//! Plans that must not change: `viewplan plan … --seed 0 --method bo` on the built-in gear and
+//! on the Table I manifest objects, recorded before the code was split into the workspace
+//! (`tests/fixtures/plans_before_split.json`), must give bit-identical joint values, pose order
+//! and coverage.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use serde_json::Value;
+
+fn fixture(name: &str) -> Value {
+    let text = include_str!("fixtures/plans_before_split.json");
+    let all: Value = serde_json::from_str(text).unwrap();
+    all["plans"][name].clone()
+}
+
+/// `relative` in `../shared` beside the repository; these tests are `#[ignore]`d without it.
+fn shared(relative: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .ancestors()
+        .map(|d| d.join("../shared").join(relative))
+        .find(|p| p.exists())
+        .unwrap_or_else(|| panic!("this test needs ../shared/{relative} beside the repository"))
+}
+
+/// Runs `viewplan plan ARGS --seed 0 --method bo` and compares its plan.json with the record.
+fn assert_same_plan(name: &str, args: &[&str]) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("plan");
+    let o = Command::new(env!("CARGO_BIN_EXE_viewplan"))
+        .arg("plan")
+        .args(args)
+        .args(["--seed", "0", "--method", "bo", "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{name}: {}", String::from_utf8_lossy(&o.stderr));
+    let doc: Value = serde_json::from_slice(&std::fs::read(out.join("plan.json")).unwrap()).unwrap();
+    let want = fixture(name);
+    assert_eq!(doc["inputs"]["mesh"]["sha256"], want["mesh_sha256"], "{name}: the same mesh");
+    assert_eq!(doc["totals"]["ofips"], want["ofips"], "{name}: #OFIPs");
+    let got: Vec<(Value, Value)> = doc["poses"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| (p["pool_index"].clone(), p["q"].clone()))
+        .collect();
+    let recorded: Vec<(Value, Value)> = want["poses"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| (p["pool_index"].clone(), p["q"].clone()))
+        .collect();
+    assert_eq!(got, recorded, "{name}: poses, joint values and order");
+    assert_eq!(doc["totals"]["coverage"], want["coverage"], "{name}: coverage");
+}
+
+#[test]
+fn the_built_in_gear_plans_as_before() {
+    assert_same_plan("gear-example", &["--example", "gear"]);
+}
+
+#[test]
+#[ignore = "reads ../shared/meshes: run with `cargo test -- --ignored` beside ../shared"]
+fn the_table_i_objects_plan_as_before() {
+    for (name, file, units, up, scale, ipcs) in [
+        ("parallelepiped", "meshes/primitives/parallelepiped_100x60x40mm.stl", "mm", "+z", "1.0", "50"),
+        ("gear", "meshes/gear/bosl2_spur_gear_m3_z30.stl", "mm", "+z", "1.0", "50"),
+        ("hirth", "meshes/hirth/bosl2_hirth_36t_od100_id40.stl", "mm", "+z", "1.0", "50"),
+        ("rabbit", "meshes/classic/stanford_bunny.obj", "m", "+y", "1.0", "50"),
+        ("bracket", "meshes/parts/nist_ctc_03_asme1_rc.stl", "mm", "+z", "0.4", "100"),
+    ] {
+        let path = shared(file);
+        assert_same_plan(
+            name,
+            &[path.to_str().unwrap(), "--units", units, "--up", up, "--scale", scale, "--ipcs", ipcs],
+        );
+    }
+}
