@@ -97,7 +97,11 @@ impl PlanningArgs {
             Some(p) => Cell::from_toml_file(p)?,
             None => Cell::default_stage(),
         };
-        Ok(PlanInputs { surface, sensor, cell })
+        Ok(PlanInputs {
+            surface,
+            sensor,
+            cell,
+        })
     }
 
     /// The candidate settings, with the other stages' options as given.

@@ -5,8 +5,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use viewplan::geometry::{pose_from_rows, RowMajor4};
-use viewplan::sensor::Sensor;
 use viewplan::mesh::MeshOptions;
+use viewplan::sensor::Sensor;
 use viewplan::shape::PlacedShape;
 use viewplan::surface::{MeshInput, Surface};
 use viewplan::visibility::{InspectableSet, Occluder, OccluderShape, Visibility};

@@ -33,10 +33,17 @@ fn assert_same_plan(name: &str, args: &[&str]) {
         .args(["--seed", "0", "--method", "bo", "--out", out.to_str().unwrap()])
         .output()
         .unwrap();
-    assert!(o.status.success(), "{name}: {}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.status.success(),
+        "{name}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let doc: Value = serde_json::from_slice(&std::fs::read(out.join("plan.json")).unwrap()).unwrap();
     let want = fixture(name);
-    assert_eq!(doc["inputs"]["mesh"]["sha256"], want["mesh_sha256"], "{name}: the same mesh");
+    assert_eq!(
+        doc["inputs"]["mesh"]["sha256"], want["mesh_sha256"],
+        "{name}: the same mesh"
+    );
     assert_eq!(doc["totals"]["ofips"], want["ofips"], "{name}: #OFIPs");
     let got: Vec<(Value, Value)> = doc["poses"]
         .as_array()
@@ -63,16 +70,61 @@ fn the_built_in_gear_plans_as_before() {
 #[ignore = "reads ../shared/meshes: run with `cargo test -- --ignored` beside ../shared"]
 fn the_table_i_objects_plan_as_before() {
     for (name, file, units, up, scale, ipcs) in [
-        ("parallelepiped", "meshes/primitives/parallelepiped_100x60x40mm.stl", "mm", "+z", "1.0", "50"),
-        ("gear", "meshes/gear/bosl2_spur_gear_m3_z30.stl", "mm", "+z", "1.0", "50"),
-        ("hirth", "meshes/hirth/bosl2_hirth_36t_od100_id40.stl", "mm", "+z", "1.0", "50"),
-        ("rabbit", "meshes/classic/stanford_bunny.obj", "m", "+y", "1.0", "50"),
-        ("bracket", "meshes/parts/nist_ctc_03_asme1_rc.stl", "mm", "+z", "0.4", "100"),
+        (
+            "parallelepiped",
+            "meshes/primitives/parallelepiped_100x60x40mm.stl",
+            "mm",
+            "+z",
+            "1.0",
+            "50",
+        ),
+        (
+            "gear",
+            "meshes/gear/bosl2_spur_gear_m3_z30.stl",
+            "mm",
+            "+z",
+            "1.0",
+            "50",
+        ),
+        (
+            "hirth",
+            "meshes/hirth/bosl2_hirth_36t_od100_id40.stl",
+            "mm",
+            "+z",
+            "1.0",
+            "50",
+        ),
+        (
+            "rabbit",
+            "meshes/classic/stanford_bunny.obj",
+            "m",
+            "+y",
+            "1.0",
+            "50",
+        ),
+        (
+            "bracket",
+            "meshes/parts/nist_ctc_03_asme1_rc.stl",
+            "mm",
+            "+z",
+            "0.4",
+            "100",
+        ),
     ] {
         let path = shared(file);
         assert_same_plan(
             name,
-            &[path.to_str().unwrap(), "--units", units, "--up", up, "--scale", scale, "--ipcs", ipcs],
+            &[
+                path.to_str().unwrap(),
+                "--units",
+                units,
+                "--up",
+                up,
+                "--scale",
+                scale,
+                "--ipcs",
+                ipcs,
+            ],
         );
     }
 }

@@ -115,17 +115,29 @@ mod tests {
         let a = BitSet::from_fn(200, |i| a_idx.contains(&i));
         let b = BitSet::from_fn(200, |i| b_idx.contains(&i));
         assert_eq!(a.count(), 8);
-        assert_eq!(a.ones().collect::<Vec<_>>(), a_idx.iter().copied().collect::<Vec<_>>());
+        assert_eq!(
+            a.ones().collect::<Vec<_>>(),
+            a_idx.iter().copied().collect::<Vec<_>>()
+        );
         assert_eq!(a.count_and(&b), a_idx.intersection(&b_idx).count());
         let mut u = a.clone();
         u.union_with(&b);
-        assert_eq!(u.ones().collect::<BTreeSet<_>>(), a_idx.union(&b_idx).copied().collect());
+        assert_eq!(
+            u.ones().collect::<BTreeSet<_>>(),
+            a_idx.union(&b_idx).copied().collect()
+        );
         let mut i = a.clone();
         i.intersect_with(&b);
-        assert_eq!(i.ones().collect::<BTreeSet<_>>(), a_idx.intersection(&b_idx).copied().collect());
+        assert_eq!(
+            i.ones().collect::<BTreeSet<_>>(),
+            a_idx.intersection(&b_idx).copied().collect()
+        );
         let mut d = a.clone();
         d.subtract(&b);
-        assert_eq!(d.ones().collect::<BTreeSet<_>>(), a_idx.difference(&b_idx).copied().collect());
+        assert_eq!(
+            d.ones().collect::<BTreeSet<_>>(),
+            a_idx.difference(&b_idx).copied().collect()
+        );
         assert!(a.get(199) && !a.get(198));
         assert_eq!(BitSet::new(0).len(), 0);
         assert!(BitSet::new(0).is_empty());

@@ -57,16 +57,14 @@ pub fn collider(shape: &Shape, mesh: Option<&ShapeMesh>) -> Result<(SharedShape,
         Shape::Cylinder { radius, length } => (SharedShape::cylinder(0.5 * f(*length), f(*radius)), z_to_y()),
         Shape::Sphere { radius } => (SharedShape::ball(f(*radius)), Pose::identity()),
         Shape::Mesh { path, scale } => {
-            let loaded;
-            let m = match mesh {
-                Some(m) => m,
-                None => {
-                    loaded = ShapeMesh::load(path, scale)?;
-                    &loaded
-                }
-            };
-            let points: Vec<PVec> = m.vertices.iter().map(|p| PVec::new(f(p.x), f(p.y), f(p.z))).collect();
-            let hull = SharedShape::convex_hull(&points).ok_or_else(|| ColliderError::NoHull(path.display().to_string()))?;
+            let m = ShapeMesh::or_load(mesh, path, scale)?;
+            let points: Vec<PVec> = m
+                .vertices
+                .iter()
+                .map(|p| PVec::new(f(p.x), f(p.y), f(p.z)))
+                .collect();
+            let hull = SharedShape::convex_hull(&points)
+                .ok_or_else(|| ColliderError::NoHull(path.display().to_string()))?;
             (hull, Pose::identity())
         }
     })
@@ -183,11 +181,26 @@ mod tests {
     fn cylinder_collider_runs_along_z() {
         // A cylinder 0.2 m long about z: a ball 0.15 m up the z axis is clear of its side,
         // one 0.09 m up is inside it.
-        let (cyl, extra) = collider(&Shape::Cylinder { radius: 0.01, length: 0.2 }, None).unwrap();
+        let (cyl, extra) = collider(
+            &Shape::Cylinder {
+                radius: 0.01,
+                length: 0.2,
+            },
+            None,
+        )
+        .unwrap();
         let ball = SharedShape::ball(0.001);
         let bodies = vec![
-            CollisionBody { name: "cylinder".into(), group: 0, shape: cyl },
-            CollisionBody { name: "ball".into(), group: 1, shape: ball },
+            CollisionBody {
+                name: "cylinder".into(),
+                group: 0,
+                shape: cyl,
+            },
+            CollisionBody {
+                name: "ball".into(),
+                group: 1,
+                shape: ball,
+            },
         ];
         let m = CollisionModel::new(bodies, 0.0);
         let at = |z: f64| vec![extra, Pose::translation(0.0, 0.0, z)];
@@ -197,8 +210,18 @@ mod tests {
             vertices: vec![nalgebra::Point3::origin(); 4],
             triangles: vec![[0, 1, 2]],
         };
-        let e = collider(&Shape::Mesh { path: "flat.stl".into(), scale: [1.0; 3] }, Some(&flat)).unwrap_err();
-        assert!(e.to_string().contains("flat.stl") && e.to_string().contains("convex hull"), "{e}");
+        let e = collider(
+            &Shape::Mesh {
+                path: "flat.stl".into(),
+                scale: [1.0; 3],
+            },
+            Some(&flat),
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string().contains("flat.stl") && e.to_string().contains("convex hull"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -8,19 +8,21 @@ use crate::mesh::MeshError;
 use crate::pose_file::PoseFileError;
 use crate::sensor::SensorError;
 
-/// Everything that can go wrong between the inputs and the written plan.
+/// Everything that can go wrong between the inputs and the written plan. The stages' own
+/// errors are boxed: an `Error` travels through every `Result` of the pipeline, and the
+/// common case is that there is none.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     #[error(transparent)]
-    Mesh(#[from] MeshError),
+    Mesh(Box<MeshError>),
     #[error(transparent)]
-    Sensor(#[from] SensorError),
+    Sensor(Box<SensorError>),
     #[error(transparent)]
-    Cell(#[from] CellError),
+    Cell(Box<CellError>),
     #[error(transparent)]
-    Robot(#[from] RobotError),
+    Robot(Box<RobotError>),
     #[error(transparent)]
-    PoseFile(#[from] PoseFileError),
+    PoseFile(Box<PoseFileError>),
     /// The part has no inspectable face: all lie on the fixture.
     #[error("{part}: no face is inspectable (all lie on the fixture)")]
     NothingInspectable { part: String },
@@ -31,6 +33,18 @@ pub enum Error {
     #[error("{path}: {problem}")]
     Output { path: String, problem: String },
 }
+
+macro_rules! boxed_from {
+    ($($source:ty => $variant:ident),*) => {
+        $(impl From<$source> for Error {
+            fn from(e: $source) -> Self {
+                Error::$variant(Box::new(e))
+            }
+        })*
+    };
+}
+
+boxed_from!(MeshError => Mesh, SensorError => Sensor, CellError => Cell, RobotError => Robot, PoseFileError => PoseFile);
 
 impl Error {
     /// An [`Error::InvalidOption`].

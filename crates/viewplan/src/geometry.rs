@@ -112,7 +112,6 @@ pub fn frame_from_axes(origin: Point3<f64>, x: Vector3<f64>, y: Vector3<f64>, z:
     Pose::from_parts(Translation3::from(origin.coords), rot)
 }
 
-
 /// Why a camera frame cannot be built from an eye, a target and an up vector.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum LookAtError {
@@ -176,7 +175,10 @@ mod tests {
         assert_eq!(pose_from_rows(&rows), Err(NotRigid::NotRotation));
         let mut rows = pose_to_rows(&Pose::identity());
         rows[3][0] = 1.0;
-        assert_eq!(pose_from_rows(&rows), Err(NotRigid::LastRow([1.0, 0.0, 0.0, 1.0])));
+        assert_eq!(
+            pose_from_rows(&rows),
+            Err(NotRigid::LastRow([1.0, 0.0, 0.0, 1.0]))
+        );
         let mut rows = pose_to_rows(&Pose::identity());
         rows[1][3] = f64::NAN;
         assert_eq!(pose_from_rows(&rows), Err(NotRigid::NonFinite));
@@ -190,7 +192,12 @@ mod tests {
     fn look_at_builds_the_default_sensor_frame() {
         // The default cell's sensor (design §5): at (0, −0.525, 0.15) looking along +y with
         // image-up +z, so camera x = y × z = z × y = −x.
-        let p = look_at(Point3::new(0.0, -0.525, 0.15), Point3::new(0.0, 0.0, 0.15), Vector3::z()).unwrap();
+        let p = look_at(
+            Point3::new(0.0, -0.525, 0.15),
+            Point3::new(0.0, 0.0, 0.15),
+            Vector3::z(),
+        )
+        .unwrap();
         let m = p.rotation.to_rotation_matrix();
         assert!((m * Vector3::z() - Vector3::y()).norm() < 1e-15);
         assert!((m * Vector3::y() - Vector3::z()).norm() < 1e-15);
@@ -205,7 +212,10 @@ mod tests {
     fn xyz_rpy_composes_yaw_pitch_roll() {
         // Roll 90° about x, then yaw 90° about z: R = Rz(90°)·Rx(90°). By hand, Rx takes
         // y to z and z to −y, then Rz takes x to y and −y to x, so R maps x → y, y → z, z → x.
-        let p = pose_from_xyz_rpy([1.0, 2.0, 3.0], [std::f64::consts::FRAC_PI_2, 0.0, std::f64::consts::FRAC_PI_2]);
+        let p = pose_from_xyz_rpy(
+            [1.0, 2.0, 3.0],
+            [std::f64::consts::FRAC_PI_2, 0.0, std::f64::consts::FRAC_PI_2],
+        );
         let m = p.rotation.to_rotation_matrix();
         assert!((m * Vector3::x() - Vector3::y()).norm() < 1e-15);
         assert!((m * Vector3::y() - Vector3::z()).norm() < 1e-15);

@@ -84,8 +84,14 @@ mod tests {
         let scaled = rows.replacen("1.0", "2.0", 1);
         let e = parse_poses(&format!("[{scaled}]")).unwrap_err();
         assert!(matches!(e, PoseFileProblem::NotRigid { index: 0, .. }), "{e}");
-        assert!(matches!(parse_poses("{\"x\": 1}").unwrap_err(), PoseFileProblem::NotAList));
-        assert!(matches!(parse_poses("[").unwrap_err(), PoseFileProblem::NotJson(_)));
+        assert!(matches!(
+            parse_poses("{\"x\": 1}").unwrap_err(),
+            PoseFileProblem::NotAList
+        ));
+        assert!(matches!(
+            parse_poses("[").unwrap_err(),
+            PoseFileProblem::NotJson(_)
+        ));
         let e = read_pose_file(Path::new("/nonexistent/poses.json")).unwrap_err();
         assert!(e.to_string().contains("/nonexistent/poses.json"), "{e}");
     }

@@ -65,7 +65,9 @@ mod tests {
             triangles: vec![[0, 1, 2]],
         };
         let flat = Surface::from_raw(raw, &Default::default(), "flat".into(), String::new()).unwrap();
-        let e = Scene::new(flat, Sensor::default(), Cell::default_stage()).err().unwrap();
+        let e = Scene::new(flat, Sensor::default(), Cell::default_stage())
+            .err()
+            .unwrap();
         assert!(matches!(e, Error::NothingInspectable { .. }), "{e}");
         let gear = Scene::new(example_surface("gear"), Sensor::default(), Cell::default_stage()).unwrap();
         assert_eq!(gear.inspectable.count, gear.surface.inspectable_count());

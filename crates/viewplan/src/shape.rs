@@ -2,6 +2,7 @@
 //! a cylinder (about its z axis), a sphere or a mesh file, each centred on its own frame. The
 //! collision checker and the visibility predicate each build what they need from it.
 
+use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 
 use nalgebra::Point3;
@@ -16,10 +17,17 @@ use crate::surface::Surface;
 #[serde(tag = "shape", rename_all = "lowercase", deny_unknown_fields)]
 pub enum Shape {
     /// Full extents x × y × z, centred on the origin.
-    Box { size: [f64; 3] },
+    Box {
+        size: [f64; 3],
+    },
     /// About the z axis, centred on the origin.
-    Cylinder { radius: f64, length: f64 },
-    Sphere { radius: f64 },
+    Cylinder {
+        radius: f64,
+        length: f64,
+    },
+    Sphere {
+        radius: f64,
+    },
     /// A mesh file (resolved path; units metres) scaled per axis.
     Mesh {
         #[serde(rename = "mesh")]
@@ -81,6 +89,18 @@ impl ShapeMesh {
         })
     }
 
+    /// `preloaded` when the caller has read the file already, else the file read now.
+    pub fn or_load<'a>(
+        preloaded: Option<&'a ShapeMesh>,
+        path: &Path,
+        scale: &[f64; 3],
+    ) -> Result<Cow<'a, ShapeMesh>, MeshError> {
+        Ok(match preloaded {
+            Some(m) => Cow::Borrowed(m),
+            None => Cow::Owned(ShapeMesh::load(path, scale)?),
+        })
+    }
+
     /// The corners of every triangle.
     pub fn corners(&self) -> Vec<[Point3<f64>; 3]> {
         self.triangles
@@ -98,8 +118,19 @@ mod tests {
     fn placed_shapes_round_trip_through_json_with_their_tag() {
         let pose = Pose::translation(0.1, 0.2, 0.3);
         for (shape, tag) in [
-            (Shape::Box { size: [0.1, 0.2, 0.3] }, "box"),
-            (Shape::Cylinder { radius: 0.01, length: 0.04 }, "cylinder"),
+            (
+                Shape::Box {
+                    size: [0.1, 0.2, 0.3],
+                },
+                "box",
+            ),
+            (
+                Shape::Cylinder {
+                    radius: 0.01,
+                    length: 0.04,
+                },
+                "cylinder",
+            ),
             (Shape::Sphere { radius: 0.5 }, "sphere"),
             (
                 Shape::Mesh {
@@ -118,7 +149,10 @@ mod tests {
             assert_eq!(back.pose().unwrap(), pose);
         }
         let json = serde_json::json!({"shape": "mesh", "mesh": "a.stl", "scale": [1, 1, 1]});
-        assert!(matches!(serde_json::from_value::<Shape>(json).unwrap(), Shape::Mesh { .. }));
+        assert!(matches!(
+            serde_json::from_value::<Shape>(json).unwrap(),
+            Shape::Mesh { .. }
+        ));
         let bad = serde_json::json!({"shape": "torus", "radius": 1});
         assert!(serde_json::from_value::<Shape>(bad).is_err());
         let missing = serde_json::json!({"shape": "box"});

@@ -109,8 +109,15 @@ pub fn assert_closed_oriented(name: &str, m: &RawMesh) -> f64 {
         }
     }
     for (&(a, b), &n) in &edges {
-        assert_eq!(n, 1, "{name}: directed edge {a}->{b} used {n} times (inconsistent winding)");
-        assert_eq!(edges.get(&(b, a)), Some(&1), "{name}: edge {a}->{b} has no twin (hole)");
+        assert_eq!(
+            n, 1,
+            "{name}: directed edge {a}->{b} used {n} times (inconsistent winding)"
+        );
+        assert_eq!(
+            edges.get(&(b, a)),
+            Some(&1),
+            "{name}: edge {a}->{b} has no twin (hole)"
+        );
     }
     let vol: f64 = m
         .triangles
@@ -120,7 +127,10 @@ pub fn assert_closed_oriented(name: &str, m: &RawMesh) -> f64 {
             dot(a, cross(b, c)) / 6.0
         })
         .sum();
-    assert!(vol > 0.0, "{name}: volume {vol} must be positive (outward normals)");
+    assert!(
+        vol > 0.0,
+        "{name}: volume {vol} must be positive (outward normals)"
+    );
     for t in &m.triangles {
         let [a, b, c] = t.map(|i| m.vertices[i as usize]);
         let n = cross(sub(b, a), sub(c, a));

@@ -50,4 +50,3 @@ pub fn rabbit_or_blob() -> Result<Surface, MeshError> {
         }
     }
 }
-

@@ -109,7 +109,9 @@ mod tests {
 
     #[test]
     fn errors_name_the_object_and_the_key() {
-        let e = read("[[object]]\nname = \"a\"\nexample = \"gear\"\nipcs = 0\n").unwrap_err().to_string();
+        let e = read("[[object]]\nname = \"a\"\nexample = \"gear\"\nipcs = 0\n")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("object[0] `a`") && e.contains("ipcs"), "{e}");
         let e = read("[[object]]\nname = \"a\"\nexample = \"gear\"\nfile = \"box.stl\"\nipcs = 3\n")
             .unwrap_err()
@@ -120,6 +122,9 @@ mod tests {
             .to_string();
         assert!(e.contains("sideways"), "{e}");
         let e = read("").unwrap_err().to_string();
-        assert!(e.contains("invalid manifest") || e.contains("no [[object]]"), "{e}");
+        assert!(
+            e.contains("invalid manifest") || e.contains("no [[object]]"),
+            "{e}"
+        );
     }
 }

@@ -116,7 +116,11 @@ pub fn run(cmd: &BenchCommand) -> Result<()> {
             }
             Ok(())
         }
-        BenchCommand::Refine { ipcs, seed, iterations } => refine::run(*ipcs, *seed, *iterations),
+        BenchCommand::Refine {
+            ipcs,
+            seed,
+            iterations,
+        } => refine::run(*ipcs, *seed, *iterations),
         BenchCommand::Visibility {
             poses,
             threads,

@@ -232,4 +232,3 @@ pub fn table1(
         seconds: t0.elapsed().as_secs_f64(),
     })
 }
-

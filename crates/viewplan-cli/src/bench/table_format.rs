@@ -265,19 +265,33 @@ mod tests {
     fn markdown_and_csv_hold_every_figure() {
         let t = table();
         let md = t.markdown();
-        assert!(md.contains("| object | #IPCs | cell ceiling | BC | WS | BO | paper BC | paper WS | paper BO |"), "{md}");
+        assert!(
+            md.contains("| object | #IPCs | cell ceiling | BC | WS | BO | paper BC | paper WS | paper BO |"),
+            "{md}"
+        );
         assert!(
             md.contains("| gear | 50 | 99.50 % | 5.0 / 50.00 (49.00) | – | 11.0 / 98.00 (97.00) | 18 / 68.11 | 20 / 97.11 | 21 / 99.80 |"),
             "{md}"
         );
-        assert!(md.contains("| gear | BO | 30.5 | optimal/timelimit | 60.0 |"), "{md}");
+        assert!(
+            md.contains("| gear | BO | 30.5 | optimal/timelimit | 60.0 |"),
+            "{md}"
+        );
         let csv = t.csv();
         let lines: Vec<&str> = csv.lines().collect();
         // Header, three runs, one ceiling.
         assert_eq!(lines.len(), 5, "{csv}");
         assert!(lines[0].starts_with("object,method,seed,"));
-        assert!(lines[1].starts_with("gear,BO,0,50,30,10,99.0000,98.0000,Optimal,"), "{}", lines[1]);
-        assert!(lines[4].starts_with("gear,ceiling-5000,0,,,,99.5000,99.0000"), "{}", lines[4]);
+        assert!(
+            lines[1].starts_with("gear,BO,0,50,30,10,99.0000,98.0000,Optimal,"),
+            "{}",
+            lines[1]
+        );
+        assert!(
+            lines[4].starts_with("gear,ceiling-5000,0,,,,99.5000,99.0000"),
+            "{}",
+            lines[4]
+        );
         assert_eq!(lines[1].split(',').count(), lines[0].split(',').count());
     }
 }

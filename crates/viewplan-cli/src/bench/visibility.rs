@@ -78,7 +78,6 @@ pub fn visibility(
     }
 }
 
-
 /// Prints the benchmark as a table.
 pub fn print(r: &VisibilityBench) {
     println!(

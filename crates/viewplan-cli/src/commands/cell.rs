@@ -28,7 +28,10 @@ pub fn run(cmd: &CellCommand) -> Result<()> {
         CellCommand::Check { file } => {
             let c = Cell::from_toml_file(file)?;
             // Build the collision model too (meshes load, hulls build) with a stand-in part.
-            let probe = Surface::load(&MeshInput::Example("parallelepiped".into()), &MeshOptions::default())?;
+            let probe = Surface::load(
+                &MeshInput::Example("parallelepiped".into()),
+                &MeshOptions::default(),
+            )?;
             let model = CellModel::new(c, &probe)?;
             if let Some((a, b)) = model.collision(&model.cell.home) {
                 println!("warning: at home, `{a}` and `{b}` are closer than the clearance; allow the pair or move home");

@@ -57,7 +57,12 @@ pub fn run(args: &CoverageArgs) -> Result<()> {
     let occluders = args
         .occluder
         .iter()
-        .map(|p| Ok(Occluder::of_surface(&Surface::load(&MeshInput::File(p.clone()), &args.mesh.options())?)))
+        .map(|p| {
+            Ok(Occluder::of_surface(&Surface::load(
+                &MeshInput::File(p.clone()),
+                &args.mesh.options(),
+            )?))
+        })
         .collect::<Result<Vec<_>>>()?;
     let vis = Visibility::new(&surface, &sensor);
     let start = std::time::Instant::now();

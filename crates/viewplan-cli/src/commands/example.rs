@@ -8,8 +8,12 @@ use viewplan::output::write_atomic;
 use viewplan::parts::{example, EXAMPLES};
 
 pub fn run(name: &str, out: &Path) -> Result<()> {
-    let raw = example(name)
-        .with_context(|| format!("unknown example `{name}`: built-in examples are {}", EXAMPLES.join(", ")))?;
+    let raw = example(name).with_context(|| {
+        format!(
+            "unknown example `{name}`: built-in examples are {}",
+            EXAMPLES.join(", ")
+        )
+    })?;
     let bytes = match out.extension().and_then(|e| e.to_str()) {
         Some("stl") => to_binary_stl(&raw),
         Some("ply") => to_binary_ply(&raw),

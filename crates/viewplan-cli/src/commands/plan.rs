@@ -78,7 +78,10 @@ pub fn run(args: &PlanArgs) -> Result<()> {
         100.0 * c.gap,
         c.greedy.len()
     );
-    println!("tour: {:.1} s (given order {:.1} s)", plan.tour.time, plan.tour.unordered_time);
+    println!(
+        "tour: {:.1} s (given order {:.1} s)",
+        plan.tour.time, plan.tour.unordered_time
+    );
     let t = &plan.times;
     println!(
         "time: setup {:.2} s, candidates {:.2} s, feasibility {:.2} s, refinement {:.2} s, cover {:.2} s, tour {:.3} s, report {:.2} s",

@@ -66,7 +66,11 @@ pub fn run(args: &RefineArgs) -> Result<()> {
         println!("dropped: {} (colliding{why})", r.dropped);
     }
     if r.method == Method::Ws {
-        println!("drawn: {} configurations for {} collision-free", r.ws_draws, r.pool.len());
+        println!(
+            "drawn: {} configurations for {} collision-free",
+            r.ws_draws,
+            r.pool.len()
+        );
     }
     let n = r.refined.len().max(1) as f64;
     println!(

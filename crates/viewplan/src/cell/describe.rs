@@ -108,6 +108,9 @@ mod tests {
         // The pitch limits print in degrees, the linear axis in metres.
         assert!(text.contains("-60.000° …   60.000°"), "{text}");
         assert!(text.contains("-0.100 m …    0.100 m"), "{text}");
-        assert!(text.contains("sensor_housing") && text.contains("(not an occluder)"), "{text}");
+        assert!(
+            text.contains("sensor_housing") && text.contains("(not an occluder)"),
+            "{text}"
+        );
     }
 }

@@ -38,7 +38,10 @@ impl Cell {
         let mut cell = match &f.urdf {
             None => {
                 if f.tip.is_some() {
-                    return Err(invalid!("key `tip`", "only meaningful with `urdf` (the built-in stage's tip is `goniometer`)"));
+                    return Err(invalid!(
+                        "key `tip`",
+                        "only meaningful with `urdf` (the built-in stage's tip is `goniometer`)"
+                    ));
                 }
                 let mut c = Cell::default_stage();
                 if f.default_bodies == Some(false) {
@@ -52,21 +55,30 @@ impl Cell {
                     return Err(invalid!("key `default_bodies`", "only meaningful without `urdf`"));
                 }
                 let path = dir.join(u);
-                let robot = Robot::from_urdf_file(&path).map_err(CellProblem::Robot)?;
+                let robot = Robot::from_urdf_file(&path).map_err(|e| CellProblem::Robot(Box::new(e)))?;
                 let tip = f.tip.clone().ok_or_else(|| {
-                    invalid!("key `tip` is missing", "name the URDF link that carries the {}",
+                    invalid!(
+                        "key `tip` is missing",
+                        "name the URDF link that carries the {}",
                         match f.setup {
                             Some(Setup::MovingSensor) => "sensor",
                             _ => "object",
-                        })
+                        }
+                    )
                 })?;
                 let names: Vec<String> = robot.links.iter().map(|l| l.name.clone()).collect();
                 let chain = Chain::new(robot, &tip).map_err(|_| {
-                    invalid!("key `tip`", "link `{tip}` is not in the URDF; its links are {}",
-                        names.join(", "))
+                    invalid!(
+                        "key `tip`",
+                        "link `{tip}` is not in the URDF; its links are {}",
+                        names.join(", ")
+                    )
                 })?;
                 if chain.dof() == 0 {
-                    return Err(invalid!("key `tip`", "no actuated joint lies between the root and `{tip}`; choose a link the robot moves"));
+                    return Err(invalid!(
+                        "key `tip`",
+                        "no actuated joint lies between the root and `{tip}`; choose a link the robot moves"
+                    ));
                 }
                 let dof = chain.dof();
                 Cell {
@@ -94,14 +106,23 @@ impl Cell {
             cell.setup = s;
         }
         if f.urdf.is_some() && cell.setup == Setup::MovingObject && f.sensor.is_none() {
-            return Err(invalid!("section [sensor] is missing", "a moving-object cell needs the fixed sensor's pose (xyz + rpy_deg, or eye + target + up)"));
+            return Err(invalid!(
+                "section [sensor] is missing",
+                "a moving-object cell needs the fixed sensor's pose (xyz + rpy_deg, or eye + target + up)"
+            ));
         }
         if f.urdf.is_none() && cell.setup == Setup::MovingSensor {
-            return Err(invalid!("key `setup`", "the built-in stage carries the object; a moving-sensor cell needs `urdf` and `tip`"));
+            return Err(invalid!(
+                "key `setup`",
+                "the built-in stage carries the object; a moving-sensor cell needs `urdf` and `tip`"
+            ));
         }
         if let Some(c) = f.clearance {
             if !(c.is_finite() && c >= 0.0) {
-                return Err(invalid!("key `clearance`", "must be a distance ≥ 0 in metres, got {c}"));
+                return Err(invalid!(
+                    "key `clearance`",
+                    "must be a distance ≥ 0 in metres, got {c}"
+                ));
             }
             cell.clearance = c;
         }
@@ -123,18 +144,27 @@ impl Cell {
                     cell.fixed = s.pose("sensor")?;
                 }
                 if f.object.is_some() {
-                    return Err(invalid!("section [object]", "for a moving-object cell the object's place on the tip is [mount]"));
+                    return Err(invalid!(
+                        "section [object]",
+                        "for a moving-object cell the object's place on the tip is [mount]"
+                    ));
                 }
             }
             Setup::MovingSensor => {
                 if f.sensor.is_some() {
-                    return Err(invalid!("section [sensor]", "for a moving-sensor cell the sensor's place on the tip is [mount]"));
+                    return Err(invalid!(
+                        "section [sensor]",
+                        "for a moving-sensor cell the sensor's place on the tip is [mount]"
+                    ));
                 }
                 cell.fixed = f
                     .object
                     .as_ref()
                     .ok_or_else(|| {
-                        invalid!("section [object] is missing", "where the part stands in the world (xyz + rpy_deg)")
+                        invalid!(
+                            "section [object] is missing",
+                            "where the part stands in the world (xyz + rpy_deg)"
+                        )
                     })?
                     .pose("object")?;
             }
@@ -142,17 +172,26 @@ impl Cell {
         // Joint overrides.
         for (name, jf) in f.joints.iter().flatten() {
             let j = cell.chain.robot.joint_index(name).ok_or_else(|| {
-                invalid!(format!("joints.{name}"), "no such joint; the chain's joints are {}",
-                    cell.chain.joint_names().join(", "))
+                invalid!(
+                    format!("joints.{name}"),
+                    "no such joint; the chain's joints are {}",
+                    cell.chain.joint_names().join(", ")
+                )
             })?;
             let joint = &mut cell.chain.robot.joints[j];
             let angular = joint.kind == JointType::Revolute;
             let pick = |si: Option<f64>, deg: Option<f64>, key: &str| -> Result<Option<f64>, CellProblem> {
                 match (si, deg) {
-                    (Some(_), Some(_)) => return Err(invalid!(format!("joints.{name}"), "give `{key}` or `{key}_deg`, not both")),
+                    (Some(_), Some(_)) => Err(invalid!(
+                        format!("joints.{name}"),
+                        "give `{key}` or `{key}_deg`, not both"
+                    )),
                     (Some(v), None) => Ok(Some(v)),
                     (None, Some(d)) if angular => Ok(Some(d.to_radians())),
-                    (None, Some(_)) => return Err(invalid!(format!("joints.{name}"), "`{key}_deg` is for revolute joints; a prismatic joint takes metres in `{key}`")),
+                    (None, Some(_)) => Err(invalid!(
+                        format!("joints.{name}"),
+                        "`{key}_deg` is for revolute joints; a prismatic joint takes metres in `{key}`"
+                    )),
                     (None, None) => Ok(None),
                 }
             };
@@ -164,16 +203,25 @@ impl Cell {
             }
             if let Some(v) = pick(jf.velocity, jf.velocity_deg, "velocity")? {
                 if !(v > 0.0 && v.is_finite()) {
-                    return Err(invalid!(format!("joints.{name}.velocity"), "must be a positive speed, got {v}"));
+                    return Err(invalid!(
+                        format!("joints.{name}.velocity"),
+                        "must be a positive speed, got {v}"
+                    ));
                 }
                 joint.velocity = v;
             }
             let [lo, hi] = joint.limits;
             if !(lo.is_finite() && hi.is_finite()) {
-                return Err(invalid!(format!("joints.{name}"), "limits must be finite numbers"));
+                return Err(invalid!(
+                    format!("joints.{name}"),
+                    "limits must be finite numbers"
+                ));
             }
             if lo > hi {
-                return Err(invalid!(format!("joints.{name}"), "lower limit {lo} is above upper limit {hi}; swap them"));
+                return Err(invalid!(
+                    format!("joints.{name}"),
+                    "lower limit {lo} is above upper limit {hi}; swap them"
+                ));
             }
         }
         // Home configuration.
@@ -191,8 +239,11 @@ impl Cell {
             }
         }
         if !cell.chain.within_limits(&cell.home) {
-            return Err(invalid!("home", "{:?} lies outside the joint limits; move it inside",
-                cell.home));
+            return Err(invalid!(
+                "home",
+                "{:?} lies outside the joint limits; move it inside",
+                cell.home
+            ));
         }
         for [a, b] in f.allowed_collisions.iter().flatten() {
             cell.allowed.push((a.clone(), b.clone()));
@@ -218,13 +269,15 @@ impl Cell {
         for (a, b) in &cell.allowed {
             for n in [a, b] {
                 if !known.contains(n) {
-                    return Err(invalid!("allowed_collisions", "`{n}` is neither a body, a link, `object` nor `world`"));
+                    return Err(invalid!(
+                        "allowed_collisions",
+                        "`{n}` is neither a body, a link, `object` nor `world`"
+                    ));
                 }
             }
         }
         Ok(cell)
     }
-
 }
 
 #[derive(Deserialize)]
@@ -266,12 +319,15 @@ impl PoseFile {
             if v.iter().all(|c| c.is_finite()) {
                 Ok(())
             } else {
-                return Err(invalid!(format!("[{key}].{k}"), "values must be finite numbers"))
+                Err(invalid!(format!("[{key}].{k}"), "values must be finite numbers"))
             }
         };
         if let Some(eye) = self.eye {
             if self.xyz.is_some() || self.rpy.is_some() || self.rpy_deg.is_some() {
-                return Err(invalid!(format!("[{key}]"), "give either eye + target + up or xyz + rpy, not both"));
+                return Err(invalid!(
+                    format!("[{key}]"),
+                    "give either eye + target + up or xyz + rpy, not both"
+                ));
             }
             let target = self
                 .target
@@ -288,7 +344,12 @@ impl PoseFile {
         let xyz = self.xyz.unwrap_or([0.0; 3]);
         finite(&xyz, "xyz")?;
         let rpy = match (self.rpy, self.rpy_deg) {
-            (Some(_), Some(_)) => return Err(invalid!(format!("[{key}]"), "give `rpy` (radians) or `rpy_deg`, not both")),
+            (Some(_), Some(_)) => {
+                return Err(invalid!(
+                    format!("[{key}]"),
+                    "give `rpy` (radians) or `rpy_deg`, not both"
+                ))
+            }
             (Some(r), None) => r,
             (None, Some(d)) => d.map(f64::to_radians),
             (None, None) => [0.0; 3],
@@ -357,7 +418,10 @@ impl BodyFile {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                return Err(invalid!(format!("{key}.{what}"), "must be a positive length in metres, got {v}"))
+                Err(invalid!(
+                    format!("{key}.{what}"),
+                    "must be a positive length in metres, got {v}"
+                ))
             }
         };
         let shape = if let Some(b) = self.cuboid {
@@ -379,8 +443,11 @@ impl BodyFile {
             let m = self.mesh.as_ref().expect("checked above");
             let path = dir.join(m);
             if !path.exists() {
-                return Err(invalid!(format!("{key}.mesh"), "{} does not exist (paths are relative to the cell file)",
-                    path.display()));
+                return Err(invalid!(
+                    format!("{key}.mesh"),
+                    "{} does not exist (paths are relative to the cell file)",
+                    path.display()
+                ));
             }
             Shape::Mesh {
                 path,
@@ -405,7 +472,6 @@ impl BodyFile {
         })
     }
 }
-
 
 #[cfg(test)]
 mod tests {

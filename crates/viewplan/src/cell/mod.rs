@@ -101,13 +101,13 @@ pub enum CellProblem {
     #[error("{key}: {problem}")]
     Key { key: String, problem: String },
     #[error("key `urdf`: {0}")]
-    Robot(RobotError),
+    Robot(Box<RobotError>),
     /// A body's or link's shape that cannot be built (mesh file, convex hull).
     #[error("{owner}: {source}")]
     Shape {
         owner: String,
         #[source]
-        source: ColliderError,
+        source: Box<ColliderError>,
     },
     #[error("{part}: cannot build the part's collision mesh ({problem})")]
     PartMesh { part: String, problem: String },

@@ -8,7 +8,7 @@ use parry3d::math::Vector as PVec;
 use parry3d::shape::SharedShape;
 
 use super::{Attach, Cell, CellError, CellProblem, Setup};
-use crate::collision::{self, CollisionBody, CollisionModel, ColliderError};
+use crate::collision::{self, ColliderError, CollisionBody, CollisionModel};
 use crate::geometry::Pose;
 use crate::kinematics::Chain;
 use crate::shape::{PlacedShape, Shape, ShapeMesh};
@@ -85,7 +85,7 @@ impl CellModel {
                 let (s, extra, occ) = body_shapes(&shape.shape).map_err(|source| {
                     err(CellProblem::Shape {
                         owner: format!("link `{}`", link.name),
-                        source,
+                        source: Box::new(source),
                     })
                 })?;
                 bodies.push(CollisionBody {
@@ -108,7 +108,7 @@ impl CellModel {
             let (s, extra, occ) = body_shapes(&b.shape).map_err(|source| {
                 err(CellProblem::Shape {
                     owner: format!("body `{}`", b.name),
-                    source,
+                    source: Box::new(source),
                 })
             })?;
             bodies.push(CollisionBody {

@@ -7,6 +7,35 @@ use highs::{ColProblem, HighsModelStatus, Model, RowProblem, Sense, SolvedModel}
 
 use crate::bitset::BitSet;
 
+/// How to solve: the ILP or its LP relaxation, a warm start (the chosen poses of a cover) and
+/// a time limit in seconds.
+#[derive(Clone, Copy)]
+pub struct Solve<'a> {
+    pub integer: bool,
+    pub warm: Option<&'a [usize]>,
+    pub time_limit: f64,
+}
+
+impl<'a> Solve<'a> {
+    /// The LP relaxation, for the bound.
+    pub fn lp(time_limit: f64) -> Self {
+        Solve {
+            integer: false,
+            warm: None,
+            time_limit,
+        }
+    }
+
+    /// The ILP, warm-started from a cover.
+    pub fn ilp(warm: &'a [usize], time_limit: f64) -> Self {
+        Solve {
+            integer: true,
+            warm: Some(warm),
+            time_limit,
+        }
+    }
+}
+
 /// What one HiGHS solve gave.
 pub struct IlpOutcome {
     /// The poses with `x_j = 1`.
@@ -27,11 +56,11 @@ fn configure(model: &mut Model, time_limit: f64) {
     model.set_option("mip_rel_gap", 0.0);
 }
 
-/// Solves `model` within `time_limit` (warm-started from `warm`, one value per column, if
-/// given); its first `poses` columns are the `x_j`. An LP counts only when optimal; an ILP
+/// Solves `model` as `how` says (warm-started from `warm`, one value per column, if given); its first `poses` columns are the `x_j`. An LP counts only when optimal; an ILP
 /// also when stopped at the time limit with a solution.
-fn solve(mut model: Model, poses: usize, integer: bool, warm: Option<&[f64]>, time_limit: f64) -> Option<IlpOutcome> {
-    configure(&mut model, time_limit);
+fn solve(mut model: Model, poses: usize, how: &Solve, warm: Option<&[f64]>) -> Option<IlpOutcome> {
+    let integer = how.integer;
+    configure(&mut model, how.time_limit);
     if let Some(w) = warm {
         let _ = model.try_set_solution(Some(w), None, None, None);
     }
@@ -58,7 +87,7 @@ fn solve(mut model: Model, poses: usize, integer: bool, warm: Option<&[f64]>, ti
 }
 
 /// The full cover of `rows` by `poses` poses: the ILP (warm-started from `warm`) or its LP.
-pub fn full_cover(rows: &[BitSet], poses: usize, integer: bool, warm: Option<&[usize]>, time_limit: f64) -> Option<IlpOutcome> {
+pub fn full_cover(rows: &[BitSet], poses: usize, how: Solve) -> Option<IlpOutcome> {
     // Built column by column: pose j's column holds a 1 in each row it sees.
     let mut pb = ColProblem::new();
     let row_ids: Vec<_> = rows.iter().map(|_| pb.add_row(1.0..)).collect();
@@ -69,20 +98,24 @@ pub fn full_cover(rows: &[BitSet], poses: usize, integer: bool, warm: Option<&[u
         }
     }
     for factors in &by_pose {
-        if integer {
+        if how.integer {
             pb.add_integer_column(1.0, 0.0..=1.0, factors);
         } else {
             pb.add_column(1.0, 0.0..=1.0, factors);
         }
     }
-    let warm: Option<Vec<f64>> = warm.map(|w| {
+    let warm: Option<Vec<f64>> = how.warm.map(|w| {
         let mut cols = vec![0.0; poses];
         for &p in w {
             cols[p] = 1.0;
         }
         cols
     });
-    solve(pb.optimise(Sense::Minimise), poses, integer, warm.as_deref(), time_limit.max(0.1))
+    let how = Solve {
+        time_limit: how.time_limit.max(0.1),
+        ..how
+    };
+    solve(pb.optimise(Sense::Minimise), poses, &how, warm.as_deref())
 }
 
 /// The partial cover: the fewest poses whose rows weigh at least `required` together.
@@ -91,14 +124,12 @@ pub fn partial_cover(
     weights: &[usize],
     required: usize,
     poses: usize,
-    integer: bool,
-    warm: Option<&[usize]>,
-    time_limit: f64,
+    how: Solve,
 ) -> Option<IlpOutcome> {
     let mut pb = RowProblem::default();
     let x: Vec<_> = (0..poses)
         .map(|_| {
-            if integer {
+            if how.integer {
                 pb.add_integer_column(1.0, 0.0..=1.0)
             } else {
                 pb.add_column(1.0, 0.0..=1.0)
@@ -111,8 +142,11 @@ pub fn partial_cover(
         f.extend(row.ones().map(|p| (x[p], -1.0)));
         pb.add_row(..=0.0, f);
     }
-    pb.add_row(required as f64.., y.iter().zip(weights).map(|(c, w)| (*c, *w as f64)));
-    let warm: Option<Vec<f64>> = warm.map(|w| {
+    pb.add_row(
+        required as f64..,
+        y.iter().zip(weights).map(|(c, w)| (*c, *w as f64)),
+    );
+    let warm: Option<Vec<f64>> = how.warm.map(|w| {
         let mut cols = vec![0.0; poses + rows.len()];
         for &p in w {
             cols[p] = 1.0;
@@ -124,5 +158,5 @@ pub fn partial_cover(
         }
         cols
     });
-    solve(pb.optimise(Sense::Minimise), poses, integer, warm.as_deref(), time_limit)
+    solve(pb.optimise(Sense::Minimise), poses, &how, warm.as_deref())
 }

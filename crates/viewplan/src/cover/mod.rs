@@ -156,39 +156,49 @@ pub fn solve(matrix: &VisibilityMatrix, inspectable: &BitSet, opts: &CoverOption
         }
     }
     let (unique, weights) = reduce::merge_identical(rows_of(matrix, &faces));
+    let model = Model {
+        uncoverable,
+        rows: faces.len(),
+        poses: n,
+        t0,
+    };
     match opts.coverage_target {
         Some(target) => {
-            let required = ((target.clamp(0.0, 1.0) * inspectable.count() as f64).ceil() as usize).min(faces.len());
-            solve_partial(&unique, &weights, required, uncoverable, faces.len(), n, opts, t0)
+            let required =
+                ((target.clamp(0.0, 1.0) * inspectable.count() as f64).ceil() as usize).min(faces.len());
+            solve_partial(&unique, &weights, required, model, opts)
         }
-        None => solve_full(unique, uncoverable, faces.len(), n, opts, t0),
+        None => solve_full(unique, model, opts),
     }
 }
 
-/// Every coverable face covered, over the rows left after dropping dominated ones.
-fn solve_full(
-    unique: Vec<BitSet>,
+/// What both covers start from: the faces no pose sees, the number of coverable faces (rows
+/// before merging), the number of poses, and when solving started.
+struct Model {
     uncoverable: Vec<usize>,
     rows: usize,
-    n: usize,
-    opts: &CoverOptions,
+    poses: usize,
     t0: Instant,
-) -> CoverSolution {
+}
+
+/// Every coverable face covered, over the rows left after dropping dominated ones.
+fn solve_full(unique: Vec<BitSet>, model: Model, opts: &CoverOptions) -> CoverSolution {
+    let (n, t0) = (model.poses, model.t0);
     let unique_rows = unique.len();
     let reduced = reduce::drop_dominated(unique);
     let greedy_cover = greedy(&reduced, n);
-    let mut sol = CoverSolution::unsolved(uncoverable, rows, unique_rows, reduced.len());
+    let mut sol = CoverSolution::unsolved(model.uncoverable, model.rows, unique_rows, reduced.len());
     if reduced.is_empty() {
         sol.seconds = t0.elapsed().as_secs_f64();
         return sol;
     }
-    sol.lp_bound = ilp::full_cover(&reduced, n, false, None, opts.time_limit)
+    sol.lp_bound = ilp::full_cover(&reduced, n, ilp::Solve::lp(opts.time_limit))
         .map(|o| o.dual_bound)
         .unwrap_or(0.0);
     let remaining = (opts.time_limit - t0.elapsed().as_secs_f64()).max(1.0);
     let exact = opts
         .exact
-        .then(|| ilp::full_cover(&reduced, n, true, Some(&greedy_cover), remaining))
+        .then(|| ilp::full_cover(&reduced, n, ilp::Solve::ilp(&greedy_cover, remaining)))
         .flatten()
         .filter(|o| !o.chosen.is_empty() && covers(&reduced, &o.chosen));
     finish(sol, exact, greedy_cover, opts.exact, t0)
@@ -196,25 +206,22 @@ fn solve_full(
 
 /// The fewest poses whose merged rows (weighted by the faces they stand for) reach
 /// `required`. Dominated rows cannot be dropped here: every face counts towards the target.
-#[allow(clippy::too_many_arguments)]
 fn solve_partial(
     unique: &[BitSet],
     weights: &[usize],
     required: usize,
-    uncoverable: Vec<usize>,
-    rows: usize,
-    n: usize,
+    model: Model,
     opts: &CoverOptions,
-    t0: Instant,
 ) -> CoverSolution {
+    let (n, t0) = (model.poses, model.t0);
     let greedy_cover = greedy_weighted(unique, weights, n, required);
-    let mut sol = CoverSolution::unsolved(uncoverable, rows, unique.len(), unique.len());
+    let mut sol = CoverSolution::unsolved(model.uncoverable, model.rows, unique.len(), unique.len());
     if required == 0 {
         sol.seconds = t0.elapsed().as_secs_f64();
         return sol;
     }
     let remaining = || (opts.time_limit - t0.elapsed().as_secs_f64()).max(1.0);
-    sol.lp_bound = ilp::partial_cover(unique, weights, required, n, false, None, remaining())
+    sol.lp_bound = ilp::partial_cover(unique, weights, required, n, ilp::Solve::lp(remaining()))
         .map(|o| o.dual_bound)
         .unwrap_or(0.0);
     let weight_of = |chosen: &[usize]| -> usize {
@@ -227,7 +234,15 @@ fn solve_partial(
     };
     let exact = opts
         .exact
-        .then(|| ilp::partial_cover(unique, weights, required, n, true, Some(&greedy_cover), remaining()))
+        .then(|| {
+            ilp::partial_cover(
+                unique,
+                weights,
+                required,
+                n,
+                ilp::Solve::ilp(&greedy_cover, remaining()),
+            )
+        })
         .flatten()
         .filter(|o| weight_of(&o.chosen) >= required);
     finish(sol, exact, greedy_cover, opts.exact, t0)
@@ -250,7 +265,11 @@ fn finish(
             } else {
                 CoverStatus::TimeLimit
             };
-            sol.dual_bound = if o.optimal { o.dual_bound } else { o.dual_bound.max(sol.lp_bound) };
+            sol.dual_bound = if o.optimal {
+                o.dual_bound
+            } else {
+                o.dual_bound.max(sol.lp_bound)
+            };
             sol.chosen = o.chosen;
         }
         None => {

@@ -69,7 +69,10 @@ mod tests {
         assert_eq!(unique.len(), 5);
         assert_eq!(weights, vec![2, 1, 1, 1, 1]);
         // {0,1,2} ⊇ {0,1} and {3,4} ⊇ {3} are dropped.
-        let mut kept: Vec<Vec<usize>> = drop_dominated(unique).iter().map(|r| r.ones().collect()).collect();
+        let mut kept: Vec<Vec<usize>> = drop_dominated(unique)
+            .iter()
+            .map(|r| r.ones().collect())
+            .collect();
         kept.sort();
         assert_eq!(kept, vec![vec![0, 1], vec![2, 4], vec![3]]);
     }

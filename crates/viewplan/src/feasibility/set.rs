@@ -32,4 +32,3 @@ impl FeasibleSet {
         self.visibility.union(&self.feasible)
     }
 }
-

@@ -104,7 +104,6 @@ impl Chain {
     }
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;

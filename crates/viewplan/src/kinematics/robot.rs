@@ -33,7 +33,11 @@ pub enum RobotProblem {
     #[error("invalid URDF: {0}")]
     InvalidUrdf(String),
     #[error("link `{link}` is the child of two joints (`{first}` and `{second}`); a robot must be a tree")]
-    TwoParents { link: String, first: String, second: String },
+    TwoParents {
+        link: String,
+        first: String,
+        second: String,
+    },
     #[error("joint `{joint}`: lower limit {lower} is above upper limit {upper}; swap them")]
     LimitsReversed { joint: String, lower: f64, upper: f64 },
     #[error("joint `{0}`: limits must be finite numbers")]
@@ -45,12 +49,18 @@ pub enum RobotProblem {
     #[error("some joints are not connected to the root link (a cycle or a detached part)")]
     Detached,
     #[error("joint `{joint}`: {role} link `{link}` is not defined; add a <link name=\"{link}\"/>")]
-    UndefinedLink { joint: String, role: &'static str, link: String },
+    UndefinedLink {
+        joint: String,
+        role: &'static str,
+        link: String,
+    },
     #[error("joint `{joint}`: type {kind} is not supported; use fixed, revolute, continuous or prismatic")]
     UnsupportedJoint { joint: String, kind: String },
     #[error("joint `{0}`: the axis must not be zero")]
     ZeroAxis(String),
-    #[error("link `{link}`: mesh `{filename}` uses a ROS package path; rewrite it relative to the URDF file")]
+    #[error(
+        "link `{link}`: mesh `{filename}` uses a ROS package path; rewrite it relative to the URDF file"
+    )]
     PackagePath { link: String, filename: String },
     #[error("link `{link}`: mesh file {path} does not exist (paths are relative to the URDF's folder)")]
     MissingMesh { link: String, path: String },
@@ -85,7 +95,9 @@ impl Robot {
         }
         let roots: Vec<usize> = (0..n).filter(|&l| parent_joint[l].is_none()).collect();
         if roots.len() != 1 {
-            return Err(RobotProblem::Roots(roots.iter().map(|&l| links[l].name.clone()).collect()));
+            return Err(RobotProblem::Roots(
+                roots.iter().map(|&l| links[l].name.clone()).collect(),
+            ));
         }
         let root = roots[0];
         // Order joints parent before child (depth first from the root); detects cycles.

@@ -90,11 +90,14 @@ impl Robot {
         let mut joints = Vec::new();
         for j in &urdf.joints {
             let find = |name: &str, role: &'static str| {
-                index.get(name).copied().ok_or_else(|| RobotProblem::UndefinedLink {
-                    joint: j.name.clone(),
-                    role,
-                    link: name.to_string(),
-                })
+                index
+                    .get(name)
+                    .copied()
+                    .ok_or_else(|| RobotProblem::UndefinedLink {
+                        joint: j.name.clone(),
+                        role,
+                        link: name.to_string(),
+                    })
             };
             let parent = find(&j.parent.link, "parent")?;
             let child = find(&j.child.link, "child")?;
@@ -178,5 +181,4 @@ mod tests {
         let e = Robot::from_urdf_str(mesh, dir).unwrap_err().to_string();
         assert!(e.contains("does not exist"), "{e}");
     }
-
 }

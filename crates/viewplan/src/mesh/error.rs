@@ -43,4 +43,3 @@ pub enum MeshProblem {
     #[error("unknown example `{0}`: built-in examples are {1}")]
     UnknownExample(String, String),
 }
-

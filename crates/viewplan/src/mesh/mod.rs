@@ -2,7 +2,7 @@
 //! file's numbers into the object frame, and the errors that name what is wrong.
 //!
 //! Readers hand over a [`RawMesh`] in file units; checking it (indices, finite coordinates,
-//! degenerate faces) and building surface elements is [`crate::surface`]'s job.
+//! degenerate faces) and building surface elements is the surface module's job.
 
 mod error;
 mod obj;
@@ -16,7 +16,7 @@ use sha2::{Digest, Sha256};
 
 pub use error::{MeshError, MeshProblem};
 pub use raw::{cross, dot, sub, RawMesh};
-pub use units::{MeshOptions, UnknownAxis, UnknownUnit, Units, UpAxis};
+pub use units::{MeshOptions, Units, UnknownAxis, UnknownUnit, UpAxis};
 
 /// Parses mesh bytes by the file's extension (case-insensitive): `stl`, `obj` or `ply`.
 pub fn parse(bytes: &[u8], extension: &str) -> Result<RawMesh, MeshProblem> {

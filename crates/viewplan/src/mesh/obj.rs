@@ -95,4 +95,3 @@ fn obj_face_indices(text: &str) -> Result<(), MeshProblem> {
     }
     Ok(())
 }
-

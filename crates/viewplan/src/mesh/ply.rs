@@ -73,4 +73,3 @@ pub fn parse_ply(bytes: &[u8]) -> Result<RawMesh, MeshProblem> {
     }
     Ok(raw)
 }
-

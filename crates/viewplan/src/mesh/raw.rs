@@ -1,6 +1,6 @@
 //! A triangle mesh as a parser or generator hands it over: vertices in file units and vertex
 //! indices, not yet checked (indices may be out of range, coordinates non-finite, triangles
-//! degenerate). [`crate::surface::Surface::from_raw`] does the checking.
+//! degenerate). The surface module (`Surface::from_raw`) does the checking.
 
 /// Triangles straight from a parser or a generator, in file units, not yet checked.
 #[derive(Clone, Debug, Default)]

@@ -52,4 +52,3 @@ pub fn parse_stl(bytes: &[u8]) -> Result<RawMesh, MeshProblem> {
         triangles: mesh.faces.iter().map(|f| f.vertices.map(|i| i as i64)).collect(),
     })
 }
-

@@ -148,6 +148,9 @@ mod tests {
         // order of the data's spread, and far above the one at the data.
         let (_, sd_far) = gp.predict(&[1.0]);
         assert!(sd_far > 0.25 * gp.y_std, "sd {sd_far} vs data std {}", gp.y_std);
-        assert!(sd_far > 10.0 * sd_at_data, "sd {sd_far} vs {sd_at_data} at the data");
+        assert!(
+            sd_far > 10.0 * sd_at_data,
+            "sd {sd_far} vs {sd_at_data} at the data"
+        );
     }
 }

@@ -91,7 +91,10 @@ mod tests {
         // Rosenbrock's valley: minimum 0 at (1, 1).
         let f = |x: &[f64]| (1.0 - x[0]).powi(2) + 100.0 * (x[1] - x[0] * x[0]).powi(2);
         let (x, v) = nelder_mead(&f, &[-1.2, 1.0], &[[-2.0, 2.0], [-2.0, 2.0]], 2000);
-        assert!(v < 1e-6 && (x[0] - 1.0).abs() < 1e-2 && (x[1] - 1.0).abs() < 2e-2, "{x:?} {v}");
+        assert!(
+            v < 1e-6 && (x[0] - 1.0).abs() < 1e-2 && (x[1] - 1.0).abs() < 2e-2,
+            "{x:?} {v}"
+        );
         // With the minimum outside the box, it ends on the box's edge.
         let g = |x: &[f64]| (x[0] - 3.0).powi(2);
         let (x, _) = nelder_mead(&g, &[0.0], &[[-1.0, 1.0]], 200);

@@ -25,7 +25,8 @@ fn parent_of(path: &Path) -> PathBuf {
 /// Writes `bytes` to `path` atomically (temporary file in the same folder, then rename).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
     let dir = parent_of(path);
-    std::fs::create_dir_all(&dir).map_err(|e| output_error(&dir, format!("cannot create the output folder ({e})")))?;
+    std::fs::create_dir_all(&dir)
+        .map_err(|e| output_error(&dir, format!("cannot create the output folder ({e})")))?;
     let mut tmp = tempfile::Builder::new()
         .prefix(".viewplan-")
         .suffix(".tmp")
@@ -34,14 +35,19 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
     tmp.write_all(bytes)
         .and_then(|_| tmp.as_file().sync_all())
         .map_err(|e| output_error(path, format!("cannot write ({e})")))?;
-    tmp.persist(path)
-        .map_err(|e| output_error(path, format!("cannot move the finished output here ({})", e.error)))?;
+    tmp.persist(path).map_err(|e| {
+        output_error(
+            path,
+            format!("cannot move the finished output here ({})", e.error),
+        )
+    })?;
     Ok(())
 }
 
 /// Serialises `value` as pretty JSON and writes it atomically.
 pub fn write_json_atomic<T: serde::Serialize>(path: &Path, value: &T) -> Result<(), Error> {
-    let mut text = serde_json::to_vec_pretty(value).map_err(|e| output_error(path, format!("cannot serialise ({e})")))?;
+    let mut text = serde_json::to_vec_pretty(value)
+        .map_err(|e| output_error(path, format!("cannot serialise ({e})")))?;
     text.push(b'\n');
     write_atomic(path, &text)
 }
@@ -57,7 +63,8 @@ pub fn write_dir_atomically(dir: &Path, files: &[(&str, Vec<u8>)]) -> Result<(),
         .map_err(|e| output_error(&parent, format!("cannot create a temporary folder here ({e})")))?;
     for (name, bytes) in files {
         let p = tmp.path().join(name);
-        std::fs::write(&p, bytes).map_err(|e| output_error(&dir.join(name), format!("cannot write ({e})")))?;
+        std::fs::write(&p, bytes)
+            .map_err(|e| output_error(&dir.join(name), format!("cannot write ({e})")))?;
     }
     let staged = tmp.keep();
     if dir.exists() {
@@ -75,7 +82,8 @@ pub fn write_dir_atomically(dir: &Path, files: &[(&str, Vec<u8>)]) -> Result<(),
         }
         let _ = std::fs::remove_dir_all(&old);
     } else {
-        std::fs::rename(&staged, dir).map_err(|e| output_error(dir, format!("cannot move the plan here ({e})")))?;
+        std::fs::rename(&staged, dir)
+            .map_err(|e| output_error(dir, format!("cannot move the plan here ({e})")))?;
     }
     Ok(())
 }
@@ -113,7 +121,9 @@ mod tests {
         // A file in the way is an error that names it, and it stays untouched.
         let file = dir.path().join("file");
         std::fs::write(&file, b"keep").unwrap();
-        let e = write_dir_atomically(&file, &[("x", vec![])]).unwrap_err().to_string();
+        let e = write_dir_atomically(&file, &[("x", vec![])])
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("not a folder"), "{e}");
         assert_eq!(std::fs::read(&file).unwrap(), b"keep");
     }

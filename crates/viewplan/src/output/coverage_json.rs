@@ -28,7 +28,13 @@ pub struct CoverageReport {
 }
 
 impl CoverageReport {
-    pub fn new(surface: &Surface, sensor: &Sensor, poses: &[Pose], matrix: &VisibilityMatrix, coverage: Coverage) -> Self {
+    pub fn new(
+        surface: &Surface,
+        sensor: &Sensor,
+        poses: &[Pose],
+        matrix: &VisibilityMatrix,
+        coverage: Coverage,
+    ) -> Self {
         CoverageReport {
             mesh: MeshSummary::of(surface),
             sensor: sensor.clone(),

@@ -212,7 +212,10 @@ mod tests {
                 assert!((a - b).norm() < 1e-6);
             }
         }
-        assert!(ply.windows(15).any(|w| w == b"property uchar "), "colours are in the file");
+        assert!(
+            ply.windows(15).any(|w| w == b"property uchar "),
+            "colours are in the file"
+        );
         let poses = sphere_poses(s.bbox_center(), 0.5, 3);
         let glb = coverage_glb(&s, &colors, &Sensor::default(), &poses);
         assert_eq!(&glb[0..4], b"glTF");

@@ -157,7 +157,6 @@ figcaption {{ text-align: center; font-size: 90%; }}
     )
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;

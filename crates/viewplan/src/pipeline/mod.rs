@@ -91,12 +91,20 @@ pub fn run(inputs: PlanInputs, options: &PlanOptions, progress: &dyn Progress) -
     progress.finish();
     progress.start("set cover", 1);
     let t = Instant::now();
-    let cover = cover::solve(&refinement.pool.visibility, &checked.scene.inspectable.mask, &options.cover);
+    let cover = cover::solve(
+        &refinement.pool.visibility,
+        &checked.scene.inspectable.mask,
+        &options.cover,
+    );
     times.cover = t.elapsed().as_secs_f64();
     progress.finish();
     progress.start("tour", 1);
     let t = Instant::now();
-    let configs: Vec<Vec<f64>> = cover.chosen.iter().map(|&k| refinement.pool.q[k].clone()).collect();
+    let configs: Vec<Vec<f64>> = cover
+        .chosen
+        .iter()
+        .map(|&k| refinement.pool.q[k].clone())
+        .collect();
     let cell = &checked.scene.model.cell;
     let tour = plan_tour(
         &cell.home,
@@ -127,8 +135,8 @@ pub fn run(inputs: PlanInputs, options: &PlanOptions, progress: &dyn Progress) -
 mod tests {
     use super::*;
     use crate::cell::Cell;
-    use crate::sensor::Sensor;
     use crate::cell::Setup;
+    use crate::sensor::Sensor;
     use crate::test_support::{example_surface, shared_path};
 
     fn gear_plan(seed: u64) -> Plan {
@@ -183,7 +191,11 @@ mod tests {
         // Face hits count the chosen poses that see each face.
         let hits = plan.face_hits();
         for (f, &h) in hits.iter().enumerate() {
-            let expect = plan.visiting_order.iter().filter(|&&k| pool.visibility.column(k).get(f)).count();
+            let expect = plan
+                .visiting_order
+                .iter()
+                .filter(|&&k| pool.visibility.column(k).get(f))
+                .count();
             assert_eq!(h as usize, expect);
         }
     }
@@ -192,23 +204,38 @@ mod tests {
     fn the_same_seed_gives_the_same_plan_and_bad_options_fail_early() {
         let (a, b) = (gear_plan(2), gear_plan(2));
         assert_eq!(a.visiting_order, b.visiting_order);
-        let qa: Vec<_> = a.visiting_order.iter().map(|&k| a.refinement.pool.q[k].clone()).collect();
-        let qb: Vec<_> = b.visiting_order.iter().map(|&k| b.refinement.pool.q[k].clone()).collect();
+        let qa: Vec<_> = a
+            .visiting_order
+            .iter()
+            .map(|&k| a.refinement.pool.q[k].clone())
+            .collect();
+        let qb: Vec<_> = b
+            .visiting_order
+            .iter()
+            .map(|&k| b.refinement.pool.q[k].clone())
+            .collect();
         assert_eq!(qa, qb);
         let inputs = PlanInputs {
             surface: example_surface("parallelepiped"),
             sensor: Sensor::default(),
             cell: Cell::default_stage(),
         };
-        let bad = PlanOptions { ipcs: 0, ..Default::default() };
-        assert!(matches!(run(inputs, &bad, &Quiet), Err(Error::InvalidOption { .. })));
+        let bad = PlanOptions {
+            ipcs: 0,
+            ..Default::default()
+        };
+        assert!(matches!(
+            run(inputs, &bad, &Quiet),
+            Err(Error::InvalidOption { .. })
+        ));
     }
 
     #[test]
     #[ignore = "reads ../shared/robots: run with `cargo test -- --ignored` beside ../shared"]
     fn moving_sensor_on_a_ur5() {
         shared_path("robots/ur5/ur5.urdf");
-        let cell_path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../cells/ur5_moving_sensor.toml");
+        let cell_path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../cells/ur5_moving_sensor.toml");
         let cell = Cell::from_toml_file(&cell_path).unwrap();
         assert_eq!(cell.setup, Setup::MovingSensor);
         assert_eq!(cell.chain.dof(), 6);
@@ -229,7 +256,8 @@ mod tests {
         for &j in &set.feasible {
             let k = &set.checks[j];
             // Moving sensor: the object stays put and the camera moves with q.
-            let moved = model.object_in_world(&k.q).to_homogeneous() - model.object_in_world(&model.cell.home).to_homogeneous();
+            let moved = model.object_in_world(&k.q).to_homogeneous()
+                - model.object_in_world(&model.cell.home).to_homogeneous();
             assert!(moved.abs().max() < 1e-15);
             assert!(k.bounded.direction_error <= 2f64.to_radians());
             assert_eq!(model.collision(&k.q), None);

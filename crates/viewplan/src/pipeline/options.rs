@@ -51,7 +51,10 @@ impl PlanOptions {
     /// Checks the options of the candidate stage (count, standoff).
     pub fn validate_candidates(&self, sensor: &Sensor) -> Result<(), Error> {
         if self.ipcs == 0 {
-            return Err(Error::invalid("number of candidates (IPCs)", "must be at least 1"));
+            return Err(Error::invalid(
+                "number of candidates (IPCs)",
+                "must be at least 1",
+            ));
         }
         let standoff = self.standoff_for(sensor);
         if !(standoff.is_finite() && standoff > 0.0) {
@@ -92,16 +95,32 @@ mod tests {
     fn bad_options_are_named_without_cli_flags() {
         let s = Sensor::default();
         assert!(PlanOptions::default().validate(&s).is_ok());
-        let e = PlanOptions { ipcs: 0, ..Default::default() }.validate(&s).unwrap_err().to_string();
+        let e = PlanOptions {
+            ipcs: 0,
+            ..Default::default()
+        }
+        .validate(&s)
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("number of candidates") && !e.contains("--"), "{e}");
-        let e = PlanOptions { standoff: Some(-1.0), ..Default::default() }.validate(&s).unwrap_err().to_string();
+        let e = PlanOptions {
+            standoff: Some(-1.0),
+            ..Default::default()
+        }
+        .validate(&s)
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("standoff") && e.contains("-1"), "{e}");
         let mut o = PlanOptions::default();
         o.refine.weights.epsilon = 0.0;
         assert!(o.validate(&s).unwrap_err().to_string().contains("epsilon"));
         let mut o = PlanOptions::default();
         o.cover.coverage_target = Some(1.5);
-        assert!(o.validate(&s).unwrap_err().to_string().contains("coverage target"));
+        assert!(o
+            .validate(&s)
+            .unwrap_err()
+            .to_string()
+            .contains("coverage target"));
         let mut o = PlanOptions::default();
         o.cover.time_limit = 0.0;
         assert!(o.validate(&s).unwrap_err().to_string().contains("time limit"));

@@ -104,7 +104,7 @@ pub(crate) fn refine(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::refine::{refine as refine_with, uncovered_faces, reference_faces};
+    use crate::refine::{reference_faces, refine as refine_with, uncovered_faces};
     use crate::test_support::{at_one_and_two_threads, gear_candidates};
 
     #[test]
@@ -138,10 +138,21 @@ mod tests {
                     continue;
                 }
                 let col = checker.column_at(&r.q);
-                assert_eq!(&col, bo.pool.visibility.column(next), "seed {seed}, candidate {}", r.candidate);
+                assert_eq!(
+                    &col,
+                    bo.pool.visibility.column(next),
+                    "seed {seed}, candidate {}",
+                    r.candidate
+                );
                 assert_eq!(bo.pool.q[next], r.q);
                 let reference = reference_faces(set.visibility.column(r.candidate), s);
-                let again = objective(&col, &reference, &uncovered_faces(&covered, s), s, &Default::default());
+                let again = objective(
+                    &col,
+                    &reference,
+                    &uncovered_faces(&covered, s),
+                    s,
+                    &Default::default(),
+                );
                 assert_eq!(again, r.after, "seed {seed}, candidate {}", r.candidate);
                 improved += usize::from(r.after.f > r.before.f + 1e-9);
                 covered.union_with(&col);

@@ -99,7 +99,10 @@ impl RefineOptions {
             ("objective epsilon", w.epsilon),
         ] {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(Error::invalid(name, format!("must be a finite number ≥ 0, got {v}")));
+                return Err(Error::invalid(
+                    name,
+                    format!("must be a finite number ≥ 0, got {v}"),
+                ));
             }
         }
         if w.epsilon <= 0.0 {

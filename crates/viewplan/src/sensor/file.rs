@@ -14,7 +14,8 @@ impl Sensor {
             file: path.display().to_string(),
             problem,
         };
-        let text = std::fs::read_to_string(path).map_err(|e| err(SensorProblem::Unreadable(e.to_string())))?;
+        let text =
+            std::fs::read_to_string(path).map_err(|e| err(SensorProblem::Unreadable(e.to_string())))?;
         Sensor::from_toml_str(&text).map_err(err)
     }
 
@@ -72,7 +73,6 @@ impl Sensor {
         s.validate()?;
         Ok(s)
     }
-
 }
 
 #[derive(Deserialize)]
@@ -118,9 +118,13 @@ mod tests {
         let s = Sensor::from_toml_str("max_incidence_deg = 45\n[depth_of_field]\nnear = 0.3\n").unwrap();
         assert!((s.max_incidence.to_degrees() - 45.0).abs() < 1e-12);
         assert_eq!(s.depth_of_field, [0.3, 0.7]);
-        let e = Sensor::from_toml_str("[camera]\nresolution = [640, 480]\nfocal = 3\n").unwrap_err().to_string();
+        let e = Sensor::from_toml_str("[camera]\nresolution = [640, 480]\nfocal = 3\n")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("focal") && e.contains("line 3"), "{e}");
-        let e = Sensor::from_toml_str("[depth_of_field]\nnear = 0.8\n").unwrap_err().to_string();
+        let e = Sensor::from_toml_str("[depth_of_field]\nnear = 0.8\n")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("near < far"), "{e}");
         let s = Sensor::from_toml_str("[projector]\nenabled = false\n").unwrap();
         assert!(s.projector.is_none());

@@ -107,7 +107,6 @@ impl Sensor {
     pub fn standoff(&self) -> f64 {
         0.5 * (self.depth_of_field[0] + self.depth_of_field[1])
     }
-
 }
 
 impl Sensor {

@@ -65,7 +65,6 @@ impl Surface {
         let raw = crate::mesh::parse(&bytes, ext).map_err(err)?;
         Surface::from_raw(raw, options, name.clone(), hex_digest(&bytes))
     }
-
 }
 
 #[cfg(test)]
@@ -137,10 +136,18 @@ mod tests {
         let bin = write(dir.path(), "p.stl", &crate::mesh::write::to_binary_stl(&raw));
         let s_bin = Surface::load_file(&bin, &MeshOptions::default()).unwrap();
         assert_eq!(s_bin.face_count(), raw.triangles.len());
-        let ascii = write(dir.path(), "p2.stl", crate::mesh::write::to_ascii_stl(&raw).as_bytes());
+        let ascii = write(
+            dir.path(),
+            "p2.stl",
+            crate::mesh::write::to_ascii_stl(&raw).as_bytes(),
+        );
         let s_ascii = Surface::load_file(&ascii, &MeshOptions::default()).unwrap();
         assert_eq!(s_ascii.face_count(), raw.triangles.len());
-        let ply = write(dir.path(), "p.ply", crate::mesh::write::to_ascii_ply(&raw).as_bytes());
+        let ply = write(
+            dir.path(),
+            "p.ply",
+            crate::mesh::write::to_ascii_ply(&raw).as_bytes(),
+        );
         let s_ply = Surface::load_file(&ply, &MeshOptions::default()).unwrap();
         assert_eq!(s_ply.face_count(), raw.triangles.len());
         let ply_bin = write(dir.path(), "pb.ply", &crate::mesh::write::to_binary_ply(&raw));

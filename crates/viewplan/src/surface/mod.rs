@@ -194,4 +194,3 @@ impl Surface {
         self.triangles[i].map(|v| self.vertices[v as usize])
     }
 }
-

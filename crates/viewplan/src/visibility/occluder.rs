@@ -39,14 +39,7 @@ impl OccluderShape {
             },
             Shape::Sphere { radius } => OccluderShape::Sphere { radius: *radius },
             Shape::Mesh { path, scale } => {
-                let loaded;
-                let m = match mesh {
-                    Some(m) => m,
-                    None => {
-                        loaded = ShapeMesh::load(path, scale)?;
-                        &loaded
-                    }
-                };
+                let m = ShapeMesh::or_load(mesh, path, scale)?;
                 OccluderShape::Mesh(TriangleBvh::new(&m.corners()))
             }
         })
@@ -144,7 +137,15 @@ mod tests {
     #[test]
     fn box_blocks_exactly_the_segments_through_it() {
         let b = Occluder::new(
-            Arc::new(OccluderShape::of(&Shape::Box { size: [0.2, 0.1, 0.02] }, None).unwrap()),
+            Arc::new(
+                OccluderShape::of(
+                    &Shape::Box {
+                        size: [0.2, 0.1, 0.02],
+                    },
+                    None,
+                )
+                .unwrap(),
+            ),
             Pose::translation(0.0, 0.0, 0.5),
         );
         // Straight through the middle, through a corner region, past an edge, stopping short.

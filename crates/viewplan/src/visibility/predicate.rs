@@ -213,7 +213,6 @@ impl PoseContext {
     }
 }
 
-
 #[cfg(test)]
 mod tests {
     use std::sync::Arc;
