@@ -1,4 +1,4 @@
-//! Refinement of the unfeasible candidates (design §6, eqs. 8–15): one entry point, three
+//! Refinement of the unfeasible candidates (design §6, eqs. 10–15b): one entry point, three
 //! methods, each in its own file.
 //!
 //! - [`bc`], box constraints: `w = clamp(q_j, q_lo, q_hi)`, used as is; a clamped pose that
