@@ -7,7 +7,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use super::objective::{objective, COLLIDING};
-use super::{Method, PoseOrigin, RefineOptions, RefinedPose, Refinement, Sequential};
+use super::{GrowingPool, Method, PoseOrigin, RefineOptions, RefinedPose, Refinement};
 use crate::bitset::BitSet;
 use crate::feasibility::FeasibleSet;
 use crate::scene::Scene;
@@ -26,7 +26,7 @@ pub(crate) fn refine(scene: &Scene, set: &FeasibleSet, opts: &RefineOptions) -> 
             (j, w, col, t.elapsed().as_secs_f64())
         })
         .collect();
-    let mut run = Sequential::new(scene, set);
+    let mut run = GrowingPool::new(scene, set);
     for (j, w, col, seconds) in results {
         let (reference, uncovered) = run.targets(j);
         let obj = match &col {

@@ -7,7 +7,7 @@
 use std::time::Instant;
 
 use super::objective::{objective, Objective, COLLIDING};
-use super::{Method, PoseOrigin, RefineOptions, RefinedPose, Refinement, Sequential};
+use super::{GrowingPool, Method, PoseOrigin, RefineOptions, RefinedPose, Refinement};
 use crate::bitset::BitSet;
 use crate::feasibility::FeasibleSet;
 use crate::optim::{maximize, BoOptions};
@@ -22,7 +22,7 @@ pub(crate) fn refine(
     let checker = scene.checker(opts.seed);
     let chain = scene.model.chain();
     let limits = chain.limits();
-    let mut run = Sequential::new(scene, set);
+    let mut run = GrowingPool::new(scene, set);
     let mut objective_seconds = 0.0;
     for &j in &set.unfeasible {
         let t = Instant::now();

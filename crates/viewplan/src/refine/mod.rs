@@ -161,7 +161,7 @@ pub fn refine(
 
 /// What BC and BO build up candidate by candidate, in index order: the pool (`Φ` first), the
 /// reports, and the faces covered so far (F3 of eq. 15b aims at what is still missing).
-pub(crate) struct Sequential<'a> {
+pub(crate) struct GrowingPool<'a> {
     scene: &'a Scene,
     set: &'a FeasibleSet,
     pub(crate) pool: PosePool,
@@ -171,7 +171,7 @@ pub(crate) struct Sequential<'a> {
     covered: BitSet,
 }
 
-impl<'a> Sequential<'a> {
+impl<'a> GrowingPool<'a> {
     /// Starts from the feasible candidates `Φ` as checked.
     pub(crate) fn new(scene: &'a Scene, set: &'a FeasibleSet) -> Self {
         let mut pool = PosePool::new(scene.surface.face_count());
@@ -185,7 +185,7 @@ impl<'a> Sequential<'a> {
             );
         }
         let covered = pool.visibility.union_all();
-        Sequential {
+        GrowingPool {
             scene,
             set,
             pool,
