@@ -9,6 +9,7 @@ use viewplan::cell::Cell;
 use viewplan::mesh::{MeshOptions, Units, UpAxis};
 use viewplan::optim::BoOptions;
 use viewplan::pipeline::{PlanInputs, PlanOptions};
+use viewplan::reachable::ReachOptions;
 use viewplan::refine::{Method, ObjectiveWeights, RefineOptions};
 use viewplan::sensor::Sensor;
 use viewplan::surface::{MeshInput, Surface};
@@ -86,6 +87,32 @@ pub struct PlanningArgs {
     /// Standoff in metres (default: the middle of the depth of field).
     #[arg(long)]
     pub standoff: Option<f64>,
+}
+
+/// How to estimate the cell's reachable surface (what any plan in the cell can see).
+#[derive(Args, Clone)]
+pub struct ReachArgs {
+    /// Collision-free configurations sampled per round.
+    #[arg(long, default_value_t = 1000)]
+    pub reach_round: usize,
+    /// Stop sampling when a round adds fewer new faces than this share of the part's.
+    #[arg(long, default_value_t = 1e-4)]
+    pub reach_min_growth: f64,
+    /// At most this many configurations.
+    #[arg(long, default_value_t = 20_000)]
+    pub reach_max_samples: usize,
+}
+
+impl ReachArgs {
+    pub fn options(&self, seed: u64) -> ReachOptions {
+        ReachOptions {
+            round: self.reach_round,
+            min_growth: self.reach_min_growth,
+            max_samples: self.reach_max_samples,
+            seed,
+            ..ReachOptions::default()
+        }
+    }
 }
 
 impl PlanningArgs {

@@ -32,6 +32,9 @@ enum Command {
     /// Plans the inspection: candidates, feasibility, refinement, set cover and tour; writes
     /// plan.json, coverage.ply, coverage.glb and report.html into --out.
     Plan(commands::plan::PlanArgs),
+    /// The cell's reachable surface: what any plan in this cell can see, and why the rest of
+    /// the part is not reached.
+    Ceiling(commands::ceiling::CeilingArgs),
     /// Refines the unfeasible candidates: box constraints, workspace sampling or BO.
     Refine(commands::refine::RefineArgs),
     /// Shows or checks a cell (robot, mounts, bodies).
@@ -56,6 +59,7 @@ fn main() -> ExitCode {
         Command::Coverage(a) => commands::coverage::run(a),
         Command::Bench(b) => bench::run(b),
         Command::Candidates(a) => commands::candidates::run(a),
+        Command::Ceiling(a) => commands::ceiling::run(a),
         Command::Cell(c) => commands::cell::run(c),
         Command::Refine(a) => commands::refine::run(a),
         Command::Plan(a) => commands::plan::run(a),

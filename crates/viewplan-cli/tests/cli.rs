@@ -321,3 +321,49 @@ fn table1_manifest_errors_are_clear() {
     let e = run("[[object]]\nname = \"a\"\nexample = \"gear\"\nunits = \"furlong\"\nipcs = 5\n");
     assert!(e.contains("furlong") && e.contains("line 4"), "{e}");
 }
+
+#[test]
+fn ceiling_reports_the_reachable_surface_and_plans_state_coverage_against_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("ceiling.json");
+    let o = viewplan(&[
+        "ceiling",
+        "--example",
+        "bracket",
+        "--reach-round",
+        "200",
+        "--reach-max-samples",
+        "1000",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let doc: serde_json::Value = serde_json::from_slice(&std::fs::read(&out).unwrap()).unwrap();
+    let samples = doc["samples"].as_u64().unwrap();
+    assert!(samples > 0 && samples <= 1000);
+    let reached = doc["coverage_of_part"]["faces"].as_u64().unwrap();
+    let growth = doc["growth"].as_array().unwrap();
+    assert_eq!(growth.last().unwrap().as_u64().unwrap(), reached);
+    // Every inspectable face outside the reachable surface has one reason.
+    let surface = Surface::load(&MeshInput::Example("bracket".into()), &MeshOptions::default()).unwrap();
+    let u = &doc["unreachable"];
+    let blocked: u64 = u["blocked_by"]
+        .as_object()
+        .unwrap()
+        .values()
+        .map(|v| v.as_u64().unwrap())
+        .sum();
+    let explained = blocked + u["beyond_incidence"].as_u64().unwrap() + u["not_seen"].as_u64().unwrap();
+    assert_eq!(explained + reached, surface.inspectable_count() as u64);
+    // A plan states its coverage of that surface too, never below its coverage of the part.
+    let plan = small_plan(dir.path(), "parallelepiped", "1");
+    let doc: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(plan.join("plan.json")).unwrap()).unwrap();
+    let of_part = doc["totals"]["coverage"]["count"].as_f64().unwrap();
+    let of_reachable = doc["totals"]["coverage_of_reachable"]["count"].as_f64().unwrap();
+    assert!(
+        of_reachable >= of_part && of_reachable <= 1.0,
+        "{of_reachable} vs {of_part}"
+    );
+    assert!(doc["totals"]["reachable_surface"]["samples"].as_u64().unwrap() > 0);
+}

@@ -29,6 +29,15 @@ impl BitSet {
         c
     }
 
+    /// The set of the given indices (each below `len`).
+    pub fn from_indices(len: usize, members: impl IntoIterator<Item = usize>) -> Self {
+        let mut c = BitSet::new(len);
+        for i in members {
+            c.set(i);
+        }
+        c
+    }
+
     pub fn len(&self) -> usize {
         self.len
     }
@@ -139,6 +148,7 @@ mod tests {
             a_idx.difference(&b_idx).copied().collect()
         );
         assert!(a.get(199) && !a.get(198));
+        assert_eq!(BitSet::from_indices(200, a_idx.iter().copied()), a);
         assert_eq!(BitSet::new(0).len(), 0);
         assert!(BitSet::new(0).is_empty());
     }

@@ -23,6 +23,7 @@
 //! | [`candidates`] | Poisson-disk samples, viewpoints, objectpoints (§4, eqs. 4–5) |
 //! | [`feasibility`] | `Φ` / `Υ` with reasons (§5) |
 //! | [`scene`] | part + sensor + cell, ready to query |
+//! | [`reachable`] | the cell's reachable surface and why the rest is not reached (§6) |
 //! | [`optim`] | GP, expected improvement, domain reduction (§6) |
 //! | [`refine`] | BC, WS, BO of eq. 15b (§6) |
 //! | [`cover`] | exact set cover (§7) |
@@ -55,6 +56,7 @@ pub mod pose_file;
 
 pub mod candidates;
 pub mod feasibility;
+pub mod reachable;
 pub mod scene;
 
 pub mod optim;

@@ -2,9 +2,13 @@
 //! cell, its visibility predicate and its inspectable set. Every stage after the inputs works
 //! on a scene; it is built directly from the inputs.
 
+use rand::Rng;
+use rayon::prelude::*;
+
 use crate::cell::{Cell, CellModel};
 use crate::error::Error;
 use crate::feasibility::{FeasibilityChecker, FeasibilityOptions};
+use crate::limit_box;
 use crate::sensor::Sensor;
 use crate::surface::Surface;
 use crate::visibility::{InspectableSet, Visibility};
@@ -37,6 +41,30 @@ impl Scene {
             visibility,
             inspectable,
         })
+    }
+
+    /// `n` collision-free configurations drawn uniformly in the limit box from `rng`, and how
+    /// many were drawn (rejection sampling, at most `1000·n` draws). Batches are checked in
+    /// parallel and accepted in draw order, so the result is the same at any thread count.
+    pub fn collision_free_samples(&self, n: usize, rng: &mut impl Rng) -> (Vec<Vec<f64>>, usize) {
+        let checker = self.checker(0);
+        let limits = self.model.chain().limits();
+        let max_draws = 1000 * n.max(1);
+        let mut draws = 0;
+        let mut accepted: Vec<Vec<f64>> = Vec::new();
+        while accepted.len() < n && draws < max_draws {
+            let batch: Vec<Vec<f64>> = (0..(2 * (n - accepted.len())).max(8))
+                .map(|_| limit_box::uniform_in(&limits, rng))
+                .collect();
+            draws += batch.len();
+            let ok: Vec<bool> = batch.par_iter().map(|q| checker.valid(q)).collect();
+            for (q, ok) in batch.into_iter().zip(ok) {
+                if ok && accepted.len() < n {
+                    accepted.push(q);
+                }
+            }
+        }
+        (accepted, draws)
     }
 
     /// The feasibility checker of this scene; `seed` chooses the random IK starts.

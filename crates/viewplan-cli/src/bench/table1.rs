@@ -119,6 +119,8 @@ pub fn table_plan(
                 _ => None,
             },
         },
+        // The table has its own ceiling column.
+        reachable: None,
     };
     Ok(run(inputs, &options, &Quiet)?)
 }

@@ -1,6 +1,7 @@
 //! One file per command.
 
 pub mod candidates;
+pub mod ceiling;
 pub mod cell;
 pub mod coverage;
 pub mod example;

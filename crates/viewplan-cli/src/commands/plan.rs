@@ -8,7 +8,7 @@ use viewplan::cover::CoverOptions;
 use viewplan::output::write_plan;
 use viewplan::pipeline::{run as run_pipeline, Progress};
 
-use crate::args::{MeshArgs, PlanningArgs, RefineMethodArgs};
+use crate::args::{MeshArgs, PlanningArgs, ReachArgs, RefineMethodArgs};
 use crate::progress::Bars;
 
 #[derive(Args)]
@@ -26,6 +26,11 @@ pub struct PlanArgs {
     /// least this share (0–1) of the inspectable faces, e.g. 0.995.
     #[arg(long)]
     coverage_target: Option<f64>,
+    #[command(flatten)]
+    reach: ReachArgs,
+    /// Skip the reachable-surface estimate (coverage is then stated against the part only).
+    #[arg(long)]
+    no_reachable: bool,
     /// Output folder (replaced as a whole when the plan is complete).
     #[arg(long)]
     out: PathBuf,
@@ -38,6 +43,7 @@ pub fn run(args: &PlanArgs) -> Result<()> {
         exact: true,
         coverage_target: args.coverage_target,
     };
+    options.reachable = (!args.no_reachable).then(|| args.reach.options(args.planning.seed));
     // Checked before the part is read: a typo in an option fails at once.
     options.validate(&Default::default())?;
     let inputs = args.planning.inputs(&args.mesh)?;
@@ -71,6 +77,19 @@ pub fn run(args: &PlanArgs) -> Result<()> {
         100.0 * cov.count,
         100.0 * cov.area
     );
+    if let (Some(c), Some(r)) = (plan.coverage_of_reachable(), &plan.reachable) {
+        println!(
+            "{:.2} % of what this cell can see (it reaches {:.2} % of the part from {} configurations{})",
+            100.0 * c.count,
+            100.0 * r.coverage_of_part.count,
+            r.samples,
+            if r.converged {
+                ""
+            } else {
+                "; the estimate was still growing"
+            }
+        );
+    }
     println!(
         "set cover: {:?}, LP bound {:.2}, gap {:.2} % (greedy: {} poses)",
         c.status,
@@ -84,8 +103,8 @@ pub fn run(args: &PlanArgs) -> Result<()> {
     );
     let t = &plan.times;
     println!(
-        "time: setup {:.2} s, candidates {:.2} s, feasibility {:.2} s, refinement {:.2} s, cover {:.2} s, tour {:.3} s, report {:.2} s",
-        t.setup, t.candidates, t.feasibility, t.refine, t.cover, t.tour, report_seconds
+        "time: setup {:.2} s, candidates {:.2} s, feasibility {:.2} s, reachable {:.2} s, refinement {:.2} s, cover {:.2} s, tour {:.3} s, report {:.2} s",
+        t.setup, t.candidates, t.feasibility, t.reachable, t.refine, t.cover, t.tour, report_seconds
     );
     println!(
         "wrote {}/{{plan.json, coverage.ply, coverage.glb, report.html}}",

@@ -33,6 +33,8 @@ pub struct CellModel {
     body_frames: Vec<(Frame, Pose)>,
     /// Occluding shapes: (frame, pose in frame, occluder, the shape it was built from).
     occluder_shapes: Vec<(Frame, Pose, Arc<OccluderShape>, Shape)>,
+    /// The name of each occluder (its body, or `link#k` for a link's k-th shape).
+    occluder_names: Vec<String>,
 }
 
 impl std::fmt::Debug for CellModel {
@@ -75,6 +77,7 @@ impl CellModel {
         let mut bodies = Vec::new();
         let mut body_frames = Vec::new();
         let mut occluder_shapes = Vec::new();
+        let mut occluder_names = Vec::new();
         let group_of = |f: Frame| match f {
             Frame::World => 0,
             Frame::Link(l) => 1 + l,
@@ -97,6 +100,7 @@ impl CellModel {
                 let on_sensor_tip = cell.setup == Setup::MovingSensor && l == cell.chain.tip;
                 if !on_sensor_tip && !cell.non_occluding_links.contains(&l) {
                     occluder_shapes.push((Frame::Link(l), shape.origin, occ, shape.shape.clone()));
+                    occluder_names.push(format!("{}#{k}", link.name));
                 }
             }
         }
@@ -119,6 +123,7 @@ impl CellModel {
             body_frames.push((frame, b.origin * extra));
             if b.occluder {
                 occluder_shapes.push((frame, b.origin, occ, b.shape.clone()));
+                occluder_names.push(b.name.clone());
             }
         }
         let verts: Vec<PVec> = surface
@@ -184,6 +189,7 @@ impl CellModel {
             collision,
             body_frames,
             occluder_shapes,
+            occluder_names,
         })
     }
 
@@ -244,6 +250,11 @@ impl CellModel {
                 )
             })
             .collect()
+    }
+
+    /// The names of the occluders, in the order [`occluders`](Self::occluders) places them.
+    pub fn occluder_names(&self) -> &[String] {
+        &self.occluder_names
     }
 
     /// The occluders at `q` as shapes placed in the object frame, so that a plan's coverage

@@ -122,6 +122,8 @@ impl PlanDocument {
             "ofips": plan.visiting_order.len(),
             "coverage": cov,
             "coverage_of_refined_set": r.coverage(&ws.inspectable),
+            "coverage_of_reachable": plan.coverage_of_reachable(),
+            "reachable_surface": plan.reachable,
             "coverage_of_feasible_candidates": plan.candidates.feasible_coverage(),
             "faces_uncovered": uncovered,
             "faces_no_pose_sees": c.uncoverable,

@@ -11,6 +11,7 @@ use super::render::{overview_cameras, pose_colors, render};
 use crate::feasibility::Reason;
 use crate::kinematics::JointType;
 use crate::pipeline::{Plan, PlanStep};
+use crate::reachable::Unreachable;
 
 /// `data:` URI of PNG bytes.
 pub fn png_data_uri(png: &[u8]) -> String {
@@ -36,6 +37,18 @@ pub fn table(rows: &[(&str, String)]) -> String {
     }
     s.push_str("</table>");
     s
+}
+
+/// The reasons faces lie outside the reachable surface, as one line.
+fn unreachable_text(u: &Unreachable) -> String {
+    let mut parts: Vec<String> = u
+        .blocked_by
+        .iter()
+        .map(|(body, n)| format!("{n} blocked by {body}"))
+        .collect();
+    parts.push(format!("{} beyond the incidence limit", u.beyond_incidence));
+    parts.push(format!("{} seen from no sampled pose", u.not_seen));
+    parts.join(", ")
 }
 
 /// The self-contained HTML report.
@@ -72,12 +85,23 @@ pub fn report_html(plan: &Plan, steps: &[PlanStep], colors: &[[u8; 3]]) -> Strin
         ("refined set", format!("{} poses, coverage {:.2} %", plan.refinement.pool.len(), 100.0 * plan.refinement.coverage(&ws.inspectable).count)),
         ("#OFIPs (chosen poses)", plan.visiting_order.len().to_string()),
         ("coverage", format!("{:.2} % by face count, {:.2} % by area", 100.0 * cov.count, 100.0 * cov.area)),
+        ("of what this cell can see", match (plan.coverage_of_reachable(), &plan.reachable) {
+            (Some(c), Some(r)) => format!(
+                "{:.2} % (the cell reaches {:.2} % of the part from {} sampled configurations{}; unreached: {})",
+                100.0 * c.count,
+                100.0 * r.coverage_of_part.count,
+                r.samples,
+                if r.converged { "" } else { ", still growing" },
+                unreachable_text(&r.unreachable)
+            ),
+            _ => "not estimated".into(),
+        }),
         ("faces left uncovered", format!("{uncovered} ({} seen by no pose of the refined set)", c.uncoverable.len())),
         ("set cover", format!("{:?}, LP bound {:.2}, gap {:.2} %, greedy {} poses, rows {} → {} → {}", c.status, c.lp_bound, 100.0 * c.gap, c.greedy.len(), c.rows, c.unique_rows, c.reduced_rows)),
         ("tour", format!("{:.1} s ({} order; given order {:.1} s)", plan.tour.time, if plan.tour.exact { "exact" } else { "heuristic" }, plan.tour.unordered_time)),
         ("stage times", format!(
-            "setup {:.2} s, candidates {:.2} s, feasibility {:.2} s, refinement {:.2} s, set cover {:.2} s, tour {:.3} s",
-            t.setup, t.candidates, t.feasibility, t.refine, t.cover, t.tour
+            "setup {:.2} s, candidates {:.2} s, feasibility {:.2} s, reachable surface {:.2} s, refinement {:.2} s, set cover {:.2} s, tour {:.3} s",
+            t.setup, t.candidates, t.feasibility, t.reachable, t.refine, t.cover, t.tour
         )),
     ]);
     let fov = 30f64.to_radians();

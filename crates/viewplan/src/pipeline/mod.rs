@@ -12,6 +12,7 @@ use crate::candidates::{generate, Candidate, CandidateOptions};
 use crate::cover;
 use crate::error::Error;
 use crate::feasibility::FeasibleSet;
+use crate::reachable;
 use crate::refine::{self, Method};
 use crate::scene::Scene;
 use crate::tour::{plan_tour, TourOptions};
@@ -80,6 +81,20 @@ pub fn run(inputs: PlanInputs, options: &PlanOptions, progress: &dyn Progress) -
     let checked = check_candidates(inputs, options)?;
     progress.finish();
     let mut times = checked.times.clone();
+    let reachable = options.reachable.map(|r| {
+        progress.start("reachable surface", 1);
+        let t = Instant::now();
+        let r = reachable::estimate(
+            &checked.scene,
+            &reachable::ReachOptions {
+                seed: options.seed,
+                ..r
+            },
+        );
+        times.reachable = t.elapsed().as_secs_f64();
+        progress.finish();
+        r
+    });
     let steps = match options.refine.method {
         Method::Bo => checked.set.unfeasible.len() as u64,
         _ => 1,
@@ -126,6 +141,7 @@ pub fn run(inputs: PlanInputs, options: &PlanOptions, progress: &dyn Progress) -
         cover,
         visiting_order,
         tour,
+        reachable,
         options: *options,
         times,
     })

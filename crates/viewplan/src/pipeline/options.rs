@@ -6,6 +6,7 @@ use serde::Serialize;
 use crate::cell::Cell;
 use crate::cover::CoverOptions;
 use crate::error::Error;
+use crate::reachable::ReachOptions;
 use crate::refine::RefineOptions;
 use crate::sensor::Sensor;
 use crate::surface::Surface;
@@ -28,6 +29,8 @@ pub struct PlanOptions {
     pub standoff: Option<f64>,
     pub refine: RefineOptions,
     pub cover: CoverOptions,
+    /// Estimate the cell's reachable surface, to state coverage against it (`None`: skip).
+    pub reachable: Option<ReachOptions>,
 }
 
 impl Default for PlanOptions {
@@ -38,6 +41,7 @@ impl Default for PlanOptions {
             standoff: None,
             refine: RefineOptions::default(),
             cover: CoverOptions::default(),
+            reachable: Some(ReachOptions::default()),
         }
     }
 }
@@ -70,6 +74,9 @@ impl PlanOptions {
     pub fn validate(&self, sensor: &Sensor) -> Result<(), Error> {
         self.validate_candidates(sensor)?;
         self.refine.validate()?;
+        if let Some(r) = &self.reachable {
+            r.validate()?;
+        }
         self.cover.validate()
     }
 }
@@ -83,6 +90,8 @@ pub struct StageTimes {
     pub refine: f64,
     pub cover: f64,
     pub tour: f64,
+    /// The reachable-surface estimate.
+    pub reachable: f64,
     pub report: f64,
     pub total: f64,
 }

@@ -5,6 +5,7 @@
 use super::{CheckedCandidates, PlanOptions, StageTimes};
 use crate::bitset::BitSet;
 use crate::cover::CoverSolution;
+use crate::reachable::ReachableSurface;
 use crate::refine::Refinement;
 use crate::scene::Scene;
 use crate::tour::Tour;
@@ -18,6 +19,8 @@ pub struct Plan {
     /// Indices into the refined pool, in visiting order.
     pub visiting_order: Vec<usize>,
     pub tour: Tour,
+    /// The cell's reachable surface, when it was estimated.
+    pub reachable: Option<ReachableSurface>,
     pub options: PlanOptions,
     pub times: StageTimes,
 }
@@ -70,6 +73,16 @@ impl Plan {
 
     pub fn coverage(&self) -> Coverage {
         self.scene().inspectable.coverage(&self.covered())
+    }
+
+    /// Coverage of the cell's reachable surface (what any plan here can see at best), when
+    /// it was estimated. Faces the plan sees outside the estimate count as reachable too.
+    pub fn coverage_of_reachable(&self) -> Option<Coverage> {
+        let r = self.reachable.as_ref()?;
+        let covered = self.covered();
+        let mut reach = r.faces.clone();
+        reach.union_with(&covered);
+        Some(self.scene().inspectable.restricted_to(&reach).coverage(&covered))
     }
 
     /// Per face, how many chosen poses see it.

@@ -1,12 +1,12 @@
 //! WS, workspace sampling (design §6): ignore the candidates and `Φ`; draw `N`
-//! collision-free configurations uniformly in the limit box (rejection sampling, seeded).
+//! collision-free configurations uniformly in the limit box (rejection sampling, seeded; see
+//! `Scene::collision_free_samples`).
 
 use rand::SeedableRng;
 use rayon::prelude::*;
 
 use super::{Method, PoseOrigin, PosePool, RefineOptions, Refinement};
 use crate::bitset::BitSet;
-use crate::limit_box;
 use crate::scene::Scene;
 
 /// `opts.ws_count` random collision-free configurations (default `candidates`, the number of
@@ -14,25 +14,9 @@ use crate::scene::Scene;
 /// ceiling of the benchmarks).
 pub fn refine(scene: &Scene, candidates: usize, opts: &RefineOptions) -> Refinement {
     let checker = scene.checker(opts.seed);
-    let limits = scene.model.chain().limits();
     let n = opts.ws_count.unwrap_or(candidates);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(opts.seed ^ 0x5753_5753);
-    let max_draws = 1000 * n.max(1);
-    let mut draws = 0;
-    let mut accepted: Vec<Vec<f64>> = Vec::new();
-    while accepted.len() < n && draws < max_draws {
-        // Draw in batches, check in parallel, accept in draw order (deterministic).
-        let batch: Vec<Vec<f64>> = (0..(2 * (n - accepted.len())).max(8))
-            .map(|_| limit_box::uniform_in(&limits, &mut rng))
-            .collect();
-        draws += batch.len();
-        let ok: Vec<bool> = batch.par_iter().map(|q| checker.valid(q)).collect();
-        for (q, ok) in batch.into_iter().zip(ok) {
-            if ok && accepted.len() < n {
-                accepted.push(q);
-            }
-        }
-    }
+    let (accepted, draws) = scene.collision_free_samples(n, &mut rng);
     let columns: Vec<BitSet> = accepted.par_iter().map(|q| checker.column_at(q)).collect();
     let mut pool = PosePool::new(scene.surface.face_count());
     for (q, c) in accepted.into_iter().zip(columns) {

@@ -38,6 +38,20 @@ impl InspectableSet {
         }
     }
 
+    /// The inspectable faces that also lie in `faces` (e.g. the reachable surface), for
+    /// coverage stated against them.
+    pub fn restricted_to(&self, faces: &BitSet) -> InspectableSet {
+        let mut mask = self.mask.clone();
+        mask.intersect_with(faces);
+        let total_area = mask.ones().map(|i| self.areas[i]).sum();
+        InspectableSet {
+            count: mask.count(),
+            total_area,
+            areas: self.areas.clone(),
+            mask,
+        }
+    }
+
     /// `COV` of a set of seen faces: by count and by area.
     pub fn coverage(&self, seen: &BitSet) -> Coverage {
         let mut area = 0.0;

@@ -115,6 +115,23 @@ impl Visibility {
         self.visible_with(&ctx, p, n, occluders)
     }
 
+    /// The first of `occluders` that blocks face `face`'s shadow segment to the camera or to
+    /// the projector from `camera_in_object` — why a face that faces the sensor is not seen.
+    pub fn blocking_occluder(
+        &self,
+        face: usize,
+        camera_in_object: &Pose,
+        occluders: &[Occluder],
+    ) -> Option<usize> {
+        let ctx = PoseContext::new(self, camera_in_object);
+        let start = self.centroids[face] + self.normals[face] * self.eps;
+        let mut centres = vec![ctx.camera_centre];
+        centres.extend(ctx.projector.as_ref().map(|(_, c)| *c));
+        occluders
+            .iter()
+            .position(|o| centres.iter().any(|c| o.blocks(c, &start)))
+    }
+
     #[inline]
     fn visible_with(
         &self,
@@ -182,6 +199,18 @@ impl Visibility {
             col.set(i);
         }
         col
+    }
+
+    /// The faces of `faces` (indices) that pass the predicate from `camera_in_object`, in the
+    /// order given: a column restricted to a few faces, for questions about those alone.
+    pub fn visible_among(
+        &self,
+        faces: &[u32],
+        camera_in_object: &Pose,
+        occluders: &[Occluder],
+    ) -> Vec<usize> {
+        let ctx = PoseContext::new(self, camera_in_object);
+        self.visible_faces(&ctx, faces, occluders).collect()
     }
 
     /// `V` (eq. 6) for a list of camera poses sharing one set of occluders (parallel over
@@ -370,6 +399,18 @@ mod tests {
         let (one, two) = at_one_and_two_threads(|| vis.matrix(&poses, &[]));
         assert_eq!(one, two);
         assert!(one.union_all().count() > s.face_count() / 2);
+    }
+
+    #[test]
+    fn visible_among_is_the_column_restricted() {
+        let s = example_surface("gear");
+        let vis = Visibility::new(&s, &Sensor::default());
+        let some: Vec<u32> = (0..s.face_count() as u32).step_by(7).collect();
+        for p in sphere_poses(s.bbox_center(), 0.5, 6) {
+            let col = vis.column(&p, &[]);
+            let expect: Vec<usize> = some.iter().map(|&i| i as usize).filter(|&i| col.get(i)).collect();
+            assert_eq!(vis.visible_among(&some, &p, &[]), expect);
+        }
     }
 
     #[test]
