@@ -123,12 +123,13 @@ pub fn estimate(scene: &Scene, opts: &ReachOptions) -> ReachableSurface {
         }
         faces.intersect_with(&s.mask);
         growth.push(faces.count());
+        let complete = configs.len() == n;
         if first_round.is_empty() {
-            first_round = configs.clone();
+            first_round = configs;
         }
         // A cell with no collision-free configuration left to find ends here too.
-        if ((faces.count() - before) as f64) < threshold || configs.len() < n {
-            converged = configs.len() == n;
+        if ((faces.count() - before) as f64) < threshold || !complete {
+            converged = complete;
             break;
         }
     }

@@ -237,18 +237,22 @@ impl CellModel {
         }
     }
 
-    /// The cell's occluders placed in the object frame at configuration `q`.
-    pub fn occluders(&self, q: &[f64]) -> Vec<Occluder> {
+    /// Each occluder's shape frame in the object frame at configuration `q`.
+    fn occluder_poses(&self, q: &[f64]) -> Vec<Pose> {
         let (links, object) = self.frame_poses(q);
         let to_object = object.inverse();
         self.occluder_shapes
             .iter()
-            .map(|(f, origin, shape, _)| {
-                Occluder::new(
-                    shape.clone(),
-                    to_object * Self::frame_pose(*f, &links, &object) * origin,
-                )
-            })
+            .map(|(f, origin, _, _)| to_object * Self::frame_pose(*f, &links, &object) * origin)
+            .collect()
+    }
+
+    /// The cell's occluders placed in the object frame at configuration `q`.
+    pub fn occluders(&self, q: &[f64]) -> Vec<Occluder> {
+        self.occluder_shapes
+            .iter()
+            .zip(self.occluder_poses(q))
+            .map(|((_, _, shape, _), pose)| Occluder::new(shape.clone(), pose))
             .collect()
     }
 
@@ -260,16 +264,10 @@ impl CellModel {
     /// The occluders at `q` as shapes placed in the object frame, so that a plan's coverage
     /// can be re-checked from the plan file alone.
     pub fn placed_occluder_shapes(&self, q: &[f64]) -> Vec<PlacedShape> {
-        let (links, object) = self.frame_poses(q);
-        let to_object = object.inverse();
         self.occluder_shapes
             .iter()
-            .map(|(f, origin, _, shape)| {
-                PlacedShape::new(
-                    shape.clone(),
-                    &(to_object * Self::frame_pose(*f, &links, &object) * origin),
-                )
-            })
+            .zip(self.occluder_poses(q))
+            .map(|((_, _, _, shape), pose)| PlacedShape::new(shape.clone(), &pose))
             .collect()
     }
 
