@@ -146,6 +146,8 @@ impl PlanningArgs {
 /// The refinement methods, as the command line names them.
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum MethodArg {
+    /// The pose set optimised as a whole: adaptive candidates, column generation, exact cover.
+    Global,
     /// Box constraints: clamp to the limits.
     Bc,
     /// Workspace sampling: random collision-free configurations.
@@ -160,6 +162,7 @@ impl From<MethodArg> for Method {
             MethodArg::Bc => Method::Bc,
             MethodArg::Ws => Method::Ws,
             MethodArg::Bo => Method::Bo,
+            MethodArg::Global => Method::Global,
         }
     }
 }
@@ -167,8 +170,9 @@ impl From<MethodArg> for Method {
 /// Refinement options (design §6).
 #[derive(Args, Clone)]
 pub struct RefineMethodArgs {
-    /// bc (box constraints), ws (workspace sampling) or bo (Bayesian optimisation).
-    #[arg(long, value_enum, default_value_t = MethodArg::Bo)]
+    /// global (the pose set optimised as a whole), or the paper's bc (box constraints), ws
+    /// (workspace sampling) or bo (Bayesian optimisation).
+    #[arg(long, value_enum, default_value_t = MethodArg::Global)]
     pub method: MethodArg,
     /// BO: weight a of F3 (new coverage) in F = a·F3 + b·F2 + 1/(F1 + ε).
     #[arg(long, default_value_t = 1.0)]

@@ -63,6 +63,7 @@ pub mod optim;
 pub mod refine;
 
 pub mod cover;
+pub mod global;
 pub mod tour;
 
 pub mod pipeline;

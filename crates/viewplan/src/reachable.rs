@@ -22,7 +22,7 @@ use serde::Serialize;
 use crate::bitset::BitSet;
 use crate::error::Error;
 use crate::scene::Scene;
-use crate::visibility::{Coverage, Visibility};
+use crate::visibility::{Coverage, Visibility, VisibilityMatrix};
 
 /// How to estimate the reachable surface.
 #[derive(Clone, Copy, Debug)]
@@ -93,9 +93,17 @@ pub struct ReachableSurface {
     pub draws: usize,
     /// `|R|` after each round.
     pub growth: Vec<usize>,
+    /// Configurations re-checked for the diagnosis (the first sampled).
+    pub diagnosis_samples: usize,
     /// The last round added fewer faces than the threshold (false: the budget ran out first).
     pub converged: bool,
     pub unreachable: Unreachable,
+    /// The sampled configurations and their columns, in draw order: the start of the global
+    /// method's pool.
+    #[serde(skip)]
+    pub configurations: Vec<Vec<f64>>,
+    #[serde(skip)]
+    pub visibility: VisibilityMatrix,
     pub seconds: f64,
 }
 
@@ -109,7 +117,8 @@ pub fn estimate(scene: &Scene, opts: &ReachOptions) -> ReachableSurface {
     let (mut samples, mut draws) = (0, 0);
     let mut growth = Vec::new();
     let mut converged = false;
-    let mut first_round: Vec<Vec<f64>> = Vec::new();
+    let mut configurations: Vec<Vec<f64>> = Vec::new();
+    let mut visibility = VisibilityMatrix::new(scene.surface.face_count());
     let threshold = opts.min_growth * s.count as f64;
     while samples < opts.max_samples {
         let n = opts.round.max(1).min(opts.max_samples - samples);
@@ -118,32 +127,50 @@ pub fn estimate(scene: &Scene, opts: &ReachOptions) -> ReachableSurface {
         samples += configs.len();
         let before = faces.count();
         let columns: Vec<BitSet> = configs.par_iter().map(|q| checker.column_at(q)).collect();
-        for c in &columns {
-            faces.union_with(c);
+        for c in columns {
+            faces.union_with(&c);
+            visibility.push(c);
         }
         faces.intersect_with(&s.mask);
         growth.push(faces.count());
         let complete = configs.len() == n;
-        if first_round.is_empty() {
-            first_round = configs;
-        }
+        configurations.extend(configs);
         // A cell with no collision-free configuration left to find ends here too.
         if ((faces.count() - before) as f64) < threshold || !complete {
             converged = complete;
             break;
         }
     }
-    first_round.truncate(opts.diagnosis_samples);
-    let unreachable = diagnose(scene, &faces, &first_round);
+    let first = &configurations[..opts.diagnosis_samples.min(configurations.len())];
+    let unreachable = diagnose(scene, &faces, first);
     ReachableSurface {
         coverage_of_part: s.coverage(&faces),
         faces,
         samples,
         draws,
         growth,
+        diagnosis_samples: opts.diagnosis_samples,
         converged,
         unreachable,
+        configurations,
+        visibility,
         seconds: t0.elapsed().as_secs_f64(),
+    }
+}
+
+impl ReachableSurface {
+    /// Adds faces a later stage saw from checked collision-free configurations (the global
+    /// method's aimed views reach faces uniform samples missed), and says again why the
+    /// rest are not reached.
+    pub fn include(&mut self, scene: &Scene, seen: &BitSet) {
+        let before = self.faces.count();
+        self.faces.union_with(seen);
+        self.faces.intersect_with(&scene.inspectable.mask);
+        if self.faces.count() != before {
+            self.coverage_of_part = scene.inspectable.coverage(&self.faces);
+            let n = self.configurations.len().min(self.diagnosis_samples);
+            self.unreachable = diagnose(scene, &self.faces, &self.configurations[..n]);
+        }
     }
 }
 

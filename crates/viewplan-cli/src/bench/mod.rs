@@ -47,6 +47,11 @@ pub enum BenchCommand {
         /// BO starts from the BC point only, as the paper.
         #[arg(long)]
         bc_start_only: bool,
+        /// Adds the frontier column: the exact partial cover over this many random
+        /// collision-free configurations at the global plan's coverage (20000 is the
+        /// yardstick of design §6 and the table's most expensive column; 0: skip).
+        #[arg(long, default_value_t = 0)]
+        frontier: usize,
     },
     /// Times BO refinement on the rabbit (or a built-in part): per refined pose, per objective
     /// evaluation, and the optimiser's own overhead.
@@ -85,6 +90,7 @@ pub fn run(cmd: &BenchCommand) -> Result<()> {
             cover_time_limit,
             coverage_target,
             bc_start_only,
+            frontier,
         } => {
             if *runs == 0 {
                 bail!("--runs must be at least 1");
@@ -98,6 +104,7 @@ pub fn run(cmd: &BenchCommand) -> Result<()> {
                 cover_time_limit: *cover_time_limit,
                 coverage_target: *coverage_target,
                 probe_bounded_fit: !*bc_start_only,
+                frontier: *frontier,
             };
             let table = table1::table1(&list, &opts, &Bars::on_terminal())?;
             let md = table.markdown();

@@ -1,7 +1,7 @@
 //! `viewplan bench table1`: the paper's Table I (design §9) — every manifest object × BC, WS,
-//! BO (and WS with many configurations, BO with a partial cover) × seeds, in parallel, each
-//! run through the same pipeline as `viewplan plan` — and each object's coverage ceiling in
-//! the default cell.
+//! BO and the global method (and WS with many configurations, BO with a partial cover, the
+//! frontier) × seeds, in parallel, each run through the same pipeline as `viewplan plan` —
+//! and each object's coverage ceiling in the default cell.
 
 use std::time::Instant;
 
@@ -19,12 +19,17 @@ use viewplan::visibility::Coverage;
 
 use super::manifest::ManifestObject;
 
-/// The methods of the table: the paper's three, and WS with many candidates (Sec. IV-A).
+/// The methods of the table: the paper's three, the global method, and WS with many
+/// candidates (Sec. IV-A).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 pub enum TableMethod {
     Bc,
     Ws,
     Bo,
+    Global,
+    /// The frontier: the exact partial cover over this many random collision-free
+    /// configurations at the coverage the global plan of the same seed reached.
+    Frontier(usize),
     /// WS with this many configurations.
     WsMany(usize),
     /// BO with the partial cover: the fewest poses reaching this coverage (‰).
@@ -37,6 +42,8 @@ impl std::fmt::Display for TableMethod {
             TableMethod::Bc => f.write_str("BC"),
             TableMethod::Ws => f.write_str("WS"),
             TableMethod::Bo => f.write_str("BO"),
+            TableMethod::Global => f.write_str("global"),
+            TableMethod::Frontier(n) => write!(f, "frontier-{n}"),
             TableMethod::WsMany(n) => write!(f, "WS-{n}"),
             TableMethod::BoTarget(p) => write!(f, "BO-{}%", *p as f64 / 10.0),
         }
@@ -74,20 +81,26 @@ pub struct TableOptions {
     pub coverage_target: Option<f64>,
     /// BO probes the best bounded IK fit after the BC point (false: the paper's start only).
     pub probe_bounded_fit: bool,
+    /// The frontier column's number of configurations (0: skip).
+    pub frontier: usize,
 }
 
-/// The same plan `viewplan plan` makes with these settings.
+/// The same plan `viewplan plan` makes with these settings (`frontier_target`: the coverage
+/// share a frontier run must reach).
 pub fn table_plan(
     surface: &Surface,
     ipcs: usize,
     method: TableMethod,
     seed: u64,
     opts: &TableOptions,
+    frontier_target: Option<f64>,
 ) -> Result<Plan> {
     let (m, ws_count) = match method {
         TableMethod::Bc => (Method::Bc, None),
         TableMethod::Ws => (Method::Ws, None),
         TableMethod::Bo => (Method::Bo, None),
+        TableMethod::Global => (Method::Global, None),
+        TableMethod::Frontier(n) => (Method::Ws, Some(n)),
         TableMethod::WsMany(n) => (Method::Ws, Some(n)),
         TableMethod::BoTarget(_) => (Method::Bo, None),
     };
@@ -116,11 +129,13 @@ pub fn table_plan(
             exact: true,
             coverage_target: match method {
                 TableMethod::BoTarget(permille) => Some(permille as f64 / 1000.0),
+                TableMethod::Frontier(_) => frontier_target,
                 _ => None,
             },
         },
         // The table has its own ceiling column.
         reachable: None,
+        global: Default::default(),
     };
     Ok(run(inputs, &options, &Quiet)?)
 }
@@ -138,15 +153,24 @@ pub fn coverage_ceiling(surface: &Surface, samples: usize, seed: u64) -> Result<
     Ok(ws::refine(&scene, samples, &opts).coverage(&scene.inspectable))
 }
 
-/// The table's columns: the paper's three methods, then WS with `ws_many` configurations (if
-/// not 0) and BO with the partial cover at `coverage_target` (if given).
-pub fn table_methods(ws_many: usize, coverage_target: Option<f64>) -> Vec<TableMethod> {
-    let mut methods = vec![TableMethod::Bc, TableMethod::Ws, TableMethod::Bo];
+/// The table's columns: the paper's three methods and the global one, then WS with `ws_many`
+/// configurations (if not 0), BO with the partial cover at `coverage_target` (if given) and
+/// the frontier over `frontier` configurations (if not 0).
+pub fn table_methods(ws_many: usize, coverage_target: Option<f64>, frontier: usize) -> Vec<TableMethod> {
+    let mut methods = vec![
+        TableMethod::Bc,
+        TableMethod::Ws,
+        TableMethod::Bo,
+        TableMethod::Global,
+    ];
     if ws_many > 0 {
         methods.push(TableMethod::WsMany(ws_many));
     }
     if let Some(t) = coverage_target {
         methods.push(TableMethod::BoTarget((t * 1000.0).round() as u32));
+    }
+    if frontier > 0 {
+        methods.push(TableMethod::Frontier(frontier));
     }
     methods
 }
@@ -161,6 +185,7 @@ pub struct Table1 {
     pub ceiling_samples: usize,
     pub ws_many: usize,
     pub coverage_target: Option<f64>,
+    pub frontier: usize,
     pub seconds: f64,
 }
 
@@ -171,44 +196,68 @@ pub fn table1(
     progress: &dyn Progress,
 ) -> Result<Table1> {
     let t0 = Instant::now();
-    let methods = table_methods(opts.ws_many, opts.coverage_target);
-    let mut jobs: Vec<(usize, TableMethod, u64)> = Vec::new();
-    for o in 0..objects.len() {
-        for &m in &methods {
-            for seed in 0..opts.runs as u64 {
-                jobs.push((o, m, seed));
+    let methods = table_methods(opts.ws_many, opts.coverage_target, opts.frontier);
+    let job_list = |frontier: bool| {
+        let mut jobs: Vec<(usize, TableMethod, u64)> = Vec::new();
+        for o in 0..objects.len() {
+            for &m in &methods {
+                if matches!(m, TableMethod::Frontier(_)) == frontier {
+                    for seed in 0..opts.runs as u64 {
+                        jobs.push((o, m, seed));
+                    }
+                }
             }
         }
-    }
+        jobs
+    };
+    let (jobs, frontier_jobs) = (job_list(false), job_list(true));
     let ceiling_jobs = if opts.ceiling_samples > 0 {
         objects.len()
     } else {
         0
     };
-    progress.start("table I runs", (jobs.len() + ceiling_jobs) as u64);
-    let runs: Vec<TableRun> = jobs
+    progress.start(
+        "table I runs",
+        (jobs.len() + frontier_jobs.len() + ceiling_jobs) as u64,
+    );
+    let one_run = |&(o, method, seed): &(usize, TableMethod, u64), target: Option<f64>| {
+        let (obj, surface) = &objects[o];
+        let plan = table_plan(surface, obj.ipcs, method, seed, opts, target)?;
+        let cov = plan.coverage();
+        progress.step();
+        Ok(TableRun {
+            object: obj.name.clone(),
+            method,
+            seed,
+            ipcs: obj.ipcs,
+            unfeasible: plan.candidates.set.unfeasible.len(),
+            ofips: plan.visiting_order.len(),
+            coverage_count: cov.count,
+            coverage_area: cov.area,
+            ilp_status: plan.cover.status,
+            ilp_gap: plan.cover.gap,
+            tour_time: plan.tour.time,
+            times: plan.times.clone(),
+        })
+    };
+    let mut runs: Vec<TableRun> = jobs
         .par_iter()
-        .map(|&(o, method, seed)| {
-            let (obj, surface) = &objects[o];
-            let plan = table_plan(surface, obj.ipcs, method, seed, opts)?;
-            let cov = plan.coverage();
-            progress.step();
-            Ok(TableRun {
-                object: obj.name.clone(),
-                method,
-                seed,
-                ipcs: obj.ipcs,
-                unfeasible: plan.candidates.set.unfeasible.len(),
-                ofips: plan.visiting_order.len(),
-                coverage_count: cov.count,
-                coverage_area: cov.area,
-                ilp_status: plan.cover.status,
-                ilp_gap: plan.cover.gap,
-                tour_time: plan.tour.time,
-                times: plan.times.clone(),
-            })
+        .map(|job| one_run(job, None))
+        .collect::<Result<_>>()?;
+    // The frontier reaches what the global plan of the same object and seed reached.
+    let frontier: Vec<TableRun> = frontier_jobs
+        .par_iter()
+        .map(|job| {
+            let global = runs
+                .iter()
+                .find(|r| {
+                    r.object == objects[job.0].0.name && r.method == TableMethod::Global && r.seed == job.2
+                })
+                .map(|r| r.coverage_count);
+            one_run(job, global)
         })
         .collect::<Result<_>>()?;
+    runs.extend(frontier);
     let ceilings = objects
         .par_iter()
         .map(|(obj, surface)| {
@@ -231,6 +280,7 @@ pub fn table1(
         ceiling_samples: opts.ceiling_samples,
         ws_many: opts.ws_many,
         coverage_target: opts.coverage_target,
+        frontier: opts.frontier,
         seconds: t0.elapsed().as_secs_f64(),
     })
 }

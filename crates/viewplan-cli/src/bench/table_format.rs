@@ -70,7 +70,7 @@ pub fn mean_of(t: &Table1, object: &str, method: TableMethod) -> Option<MethodMe
 
 impl Table1 {
     fn methods(&self) -> Vec<TableMethod> {
-        table_methods(self.ws_many, self.coverage_target)
+        table_methods(self.ws_many, self.coverage_target, self.frontier)
     }
 
     /// The table in the paper's layout, ours beside the paper's, as Markdown.
@@ -243,6 +243,7 @@ mod tests {
             ceiling_samples: 5000,
             ws_many: 0,
             coverage_target: None,
+            frontier: 0,
             seconds: 12.0,
         }
     }
@@ -266,11 +267,13 @@ mod tests {
         let t = table();
         let md = t.markdown();
         assert!(
-            md.contains("| object | #IPCs | cell ceiling | BC | WS | BO | paper BC | paper WS | paper BO |"),
+            md.contains(
+                "| object | #IPCs | cell ceiling | BC | WS | BO | global | paper BC | paper WS | paper BO |"
+            ),
             "{md}"
         );
         assert!(
-            md.contains("| gear | 50 | 99.50 % | 5.0 / 50.00 (49.00) | – | 11.0 / 98.00 (97.00) | 18 / 68.11 | 20 / 97.11 | 21 / 99.80 |"),
+            md.contains("| gear | 50 | 99.50 % | 5.0 / 50.00 (49.00) | – | 11.0 / 98.00 (97.00) | – | 18 / 68.11 | 20 / 97.11 | 21 / 99.80 |"),
             "{md}"
         );
         assert!(

@@ -90,6 +90,25 @@ pub fn run(args: &PlanArgs) -> Result<()> {
             }
         );
     }
+    if let Some(g) = &plan.global {
+        println!(
+            "global: pool {} ({} feasible, {} sampled, {} aimed, {} generated), target {:.2} %, \
+             start {} poses, LP bound of the pool {}{}",
+            plan.refinement.pool.len(),
+            g.pool.feasible,
+            g.pool.sampled,
+            g.pool.aimed,
+            g.pool.generated,
+            100.0 * g.coverage_target,
+            g.start_poses,
+            g.lp_bound.map_or("not proven".to_string(), |b| format!("{b:.2}")),
+            if g.rounds_exhausted {
+                " (search rounds ran out)"
+            } else {
+                ""
+            }
+        );
+    }
     println!(
         "set cover: {:?}, LP bound {:.2}, gap {:.2} % (greedy: {} poses)",
         c.status,

@@ -44,6 +44,10 @@ pub struct IlpOutcome {
     pub optimal: bool,
     /// HiGHS's lower bound on the optimum (the objective itself for an LP).
     pub dual_bound: f64,
+    /// The `x_j`, fractional for an LP.
+    pub x: Vec<f64>,
+    /// The LP's row duals in HiGHS's sign convention (empty for an ILP).
+    pub row_duals: Vec<f64>,
 }
 
 /// The options every HiGHS solve here uses: quiet, one thread and a fixed seed (the same
@@ -70,7 +74,13 @@ fn solve(mut model: Model, poses: usize, how: &Solve, warm: Option<&[f64]>) -> O
     if !(optimal || (integer && status == HighsModelStatus::ReachedTimeLimit)) {
         return None;
     }
-    let cols = solved.get_solution().columns().to_vec();
+    let solution = solved.get_solution();
+    let cols = solution.columns().to_vec();
+    let row_duals = if integer {
+        Vec::new()
+    } else {
+        solution.dual_rows().to_vec()
+    };
     let chosen: Vec<usize> = (0..poses).filter(|&p| cols[p] > 0.5).collect();
     let dual_bound = if !integer {
         solved.objective_value()
@@ -83,6 +93,8 @@ fn solve(mut model: Model, poses: usize, how: &Solve, warm: Option<&[f64]>) -> O
         chosen,
         optimal,
         dual_bound,
+        x: cols[..poses].to_vec(),
+        row_duals,
     })
 }
 

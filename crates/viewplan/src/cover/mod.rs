@@ -5,6 +5,7 @@
 //! Faces no pose sees are listed, not silently dropped. A partial cover — the fewest poses
 //! reaching a share of the inspectable faces — is the opt-in alternative.
 
+pub mod face_prices;
 pub mod greedy;
 pub mod ilp;
 pub mod reduce;
@@ -17,6 +18,7 @@ use crate::bitset::BitSet;
 use crate::error::Error;
 use crate::visibility::VisibilityMatrix;
 
+pub use face_prices::{face_prices, FacePrices};
 pub use greedy::{greedy, greedy_weighted};
 
 /// Options of [`solve`].
@@ -124,7 +126,7 @@ impl CoverOptions {
 }
 
 /// Per face, the set of poses that see it (bits over poses).
-fn rows_of(matrix: &VisibilityMatrix, faces: &[usize]) -> Vec<BitSet> {
+pub(crate) fn rows_of(matrix: &VisibilityMatrix, faces: &[usize]) -> Vec<BitSet> {
     let n = matrix.pose_count();
     let mut index = vec![usize::MAX; matrix.face_count()];
     for (r, &f) in faces.iter().enumerate() {
@@ -164,12 +166,20 @@ pub fn solve(matrix: &VisibilityMatrix, inspectable: &BitSet, opts: &CoverOption
     };
     match opts.coverage_target {
         Some(target) => {
-            let required =
-                ((target.clamp(0.0, 1.0) * inspectable.count() as f64).ceil() as usize).min(faces.len());
+            let required = required_faces(target, inspectable.count(), faces.len());
             solve_partial(&unique, &weights, required, model, opts)
         }
         None => solve_full(unique, model, opts),
     }
+}
+
+/// The faces a partial cover must see to reach the share `target` of `inspectable` faces,
+/// capped at the `coverable` ones some pose sees.
+pub fn required_faces(target: f64, inspectable: usize, coverable: usize) -> usize {
+    ((target.clamp(0.0, 1.0) * inspectable as f64 - 1e-9)
+        .ceil()
+        .max(0.0) as usize)
+        .min(coverable)
 }
 
 /// What both covers start from: the faces no pose sees, the number of coverable faces (rows

@@ -10,20 +10,31 @@ use crate::bitset::BitSet;
 /// Identical rows merged, in order of first appearance, each with the number of rows it
 /// stands for.
 pub fn merge_identical(rows: Vec<BitSet>) -> (Vec<BitSet>, Vec<usize>) {
+    let (unique, weights, _) = merge_identical_indexed(rows);
+    (unique, weights)
+}
+
+/// [`merge_identical`], also giving for each input row the merged row it became.
+pub fn merge_identical_indexed(rows: Vec<BitSet>) -> (Vec<BitSet>, Vec<usize>, Vec<usize>) {
     let mut index: HashMap<BitSet, usize> = HashMap::new();
     let mut unique: Vec<BitSet> = Vec::new();
     let mut weights: Vec<usize> = Vec::new();
+    let mut merged_into = Vec::with_capacity(rows.len());
     for r in rows {
         match index.get(&r) {
-            Some(&k) => weights[k] += 1,
+            Some(&k) => {
+                weights[k] += 1;
+                merged_into.push(k);
+            }
             None => {
                 index.insert(r.clone(), unique.len());
+                merged_into.push(unique.len());
                 unique.push(r);
                 weights.push(1);
             }
         }
     }
-    (unique, weights)
+    (unique, weights, merged_into)
 }
 
 /// Drops every row that contains another row (deterministic: rows by size, then by first

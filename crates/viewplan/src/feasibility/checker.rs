@@ -6,7 +6,6 @@
 //! unfeasible candidate is `c(q_j)`: what the ideal, unreachable candidate would have seen
 //! from the object alone (the reference that refinement tries to keep, eq. 10).
 
-use nalgebra::Point3;
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -78,13 +77,26 @@ impl FeasibilityChecker<'_> {
 
     /// Checks one candidate (deterministic: seeds depend only on the options and `index`).
     pub fn check(&self, index: usize, c: &Candidate) -> CandidateCheck {
-        let chain = self.cell.chain();
-        let limits = chain.limits();
         let target = ViewTarget {
             point: c.sample.point(),
             heading: nalgebra::Unit::new_normalize(-c.sample.normal()),
             standoff: c.standoff,
         };
+        self.check_view(index, &target, &c.sample.normal())
+    }
+
+    /// Checks a view of `target.point`, a point of a face with normal `face_normal`, along
+    /// `target.heading` (for a candidate of design §4 the heading is the reversed normal; an
+    /// aimed view may look at the face obliquely). Deterministic like [`Self::check`].
+    pub fn check_view(
+        &self,
+        index: usize,
+        target: &ViewTarget,
+        face_normal: &nalgebra::Vector3<f64>,
+    ) -> CandidateCheck {
+        let chain = self.cell.chain();
+        let limits = chain.limits();
+        let target = *target;
         let fk = |q: &[f64]| self.cell.camera_in_object(q);
         let seeds = ik_seeds(
             &limits,
@@ -120,8 +132,8 @@ impl FeasibilityChecker<'_> {
         }
         // Of the bounded fits within tolerance (best first), the first that is collision-free
         // and sees its sample point.
-        let point = Point3::from(c.sample.point);
-        let normal = c.sample.normal();
+        let point = target.point;
+        let normal = *face_normal;
         let mut first_collision = None;
         let mut any_free = false;
         for f in within {

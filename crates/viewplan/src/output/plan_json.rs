@@ -136,6 +136,7 @@ impl PlanDocument {
                 "reduced_rows": c.reduced_rows, "seconds": c.seconds,
             },
             "objective_evaluations": r.objective_evaluations,
+            "global": plan.global,
         });
         PlanDocument {
             schema: "viewplan-plan/1",

@@ -44,6 +44,39 @@ pub fn parallelepiped(x: f64, y: f64, z: f64) -> RawMesh {
     mesh
 }
 
+/// A block 120 × 80 × 40 mm (on z = 0, centred on the z axis) with a square pocket 30 × 30 mm,
+/// 10 mm deep, in its top (x from −10 to 20 mm, y from −10 to 20 mm): a stage that cannot
+/// look straight down sees the pocket's floor only from oblique views that clear its rim, and
+/// a camera looking along any outer face's normal never does — a part for the adaptive
+/// candidates of the global method. Faces on a 10 mm grid.
+pub fn pocket_block() -> RawMesh {
+    let (nx, ny, nz) = (12, 8, 4);
+    let mut cells = BTreeSet::new();
+    for i in 0..nx {
+        for j in 0..ny {
+            for k in 0..nz {
+                let pocket = (5..8).contains(&i) && (3..6).contains(&j) && k == 3;
+                if !pocket {
+                    cells.insert([i, j, k]);
+                }
+            }
+        }
+    }
+    let solid = VoxelSolid {
+        size: 10.0,
+        segments: 2,
+        circle: 16,
+        cells,
+        holes: BTreeMap::new(),
+    };
+    let mut mesh = solid.mesh();
+    for v in &mut mesh.vertices {
+        v[0] -= 60.0;
+        v[1] -= 40.0;
+    }
+    mesh
+}
+
 /// An L-bracket of 8 mm plate: a base 80 × 40 mm with four Ø5.5 mm holes and an upright
 /// 40 × 72 mm (above the base) with two Ø5.5 mm holes.
 pub fn l_bracket() -> RawMesh {

@@ -10,7 +10,7 @@ mod hirth;
 mod voxel_solid;
 
 pub use blob::dense_blob;
-pub use blocks::{l_bracket, parallelepiped};
+pub use blocks::{l_bracket, parallelepiped, pocket_block};
 pub use gear::{gear_outline, spur_gear, GearParams};
 pub use hirth::{hirth_ring, HirthParams};
 
@@ -44,5 +44,6 @@ mod tests {
             assert!(zmin.abs() < 1e-9, "{name} stands on z = 0");
         }
         assert!(example("teapot").is_none());
+        assert_closed_oriented("pocket block", &pocket_block());
     }
 }

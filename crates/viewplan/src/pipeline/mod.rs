@@ -12,8 +12,9 @@ use crate::candidates::{generate, Candidate, CandidateOptions};
 use crate::cover;
 use crate::error::Error;
 use crate::feasibility::FeasibleSet;
+use crate::global::{self, GlobalOptions};
 use crate::reachable;
-use crate::refine::{self, Method};
+use crate::refine::{self, Method, PosePool};
 use crate::scene::Scene;
 use crate::tour::{plan_tour, TourOptions};
 use crate::visibility::Coverage;
@@ -81,7 +82,11 @@ pub fn run(inputs: PlanInputs, options: &PlanOptions, progress: &dyn Progress) -
     let checked = check_candidates(inputs, options)?;
     progress.finish();
     let mut times = checked.times.clone();
-    let reachable = options.reachable.map(|r| {
+    let global = options.refine.method == Method::Global;
+    let reach_options = options
+        .reachable
+        .or(global.then(reachable::ReachOptions::default));
+    let mut reachable = reach_options.map(|r| {
         progress.start("reachable surface", 1);
         let t = Instant::now();
         let r = reachable::estimate(
@@ -101,18 +106,46 @@ pub fn run(inputs: PlanInputs, options: &PlanOptions, progress: &dyn Progress) -
     };
     progress.start(&format!("refinement ({})", options.refine.method), steps);
     let t = Instant::now();
-    let refinement = refine::refine(&checked.scene, &checked.set, &options.refine, &|| progress.step());
+    let mut refinement = refine::refine(&checked.scene, &checked.set, &options.refine, &|| progress.step());
     times.refine = t.elapsed().as_secs_f64();
     progress.finish();
-    progress.start("set cover", 1);
-    let t = Instant::now();
-    let cover = cover::solve(
-        &refinement.pool.visibility,
-        &checked.scene.inspectable.mask,
-        &options.cover,
-    );
-    times.cover = t.elapsed().as_secs_f64();
-    progress.finish();
+    let (cover, global_report) = match (&mut reachable, global) {
+        (Some(reach), true) => {
+            progress.start("global optimisation", 1);
+            let t = Instant::now();
+            let pool = std::mem::replace(&mut refinement.pool, PosePool::new(0));
+            let result = global::optimise(
+                &checked.scene,
+                pool,
+                reach,
+                &GlobalOptions {
+                    seed: options.refine.seed,
+                    ..options.global
+                },
+                &options.cover,
+            );
+            refinement.pool = result.pool;
+            let mut seen = refinement.pool.visibility.union_all();
+            seen.intersect_with(&checked.scene.inspectable.mask);
+            reach.include(&checked.scene, &seen);
+            times.cover = result.report.seconds.cover;
+            times.refine += t.elapsed().as_secs_f64() - times.cover;
+            progress.finish();
+            (result.cover, Some(result.report))
+        }
+        _ => {
+            progress.start("set cover", 1);
+            let t = Instant::now();
+            let cover = cover::solve(
+                &refinement.pool.visibility,
+                &checked.scene.inspectable.mask,
+                &options.cover,
+            );
+            times.cover = t.elapsed().as_secs_f64();
+            progress.finish();
+            (cover, None)
+        }
+    };
     progress.start("tour", 1);
     let t = Instant::now();
     let configs: Vec<Vec<f64>> = cover
@@ -142,6 +175,7 @@ pub fn run(inputs: PlanInputs, options: &PlanOptions, progress: &dyn Progress) -
         visiting_order,
         tour,
         reachable,
+        global: global_report,
         options: *options,
         times,
     })
@@ -167,8 +201,52 @@ mod tests {
             ..Default::default()
         };
         options.refine.seed = seed;
+        options.refine.method = Method::Bo;
         options.refine.bo.iterations = 8;
         run(inputs, &options, &Quiet).unwrap()
+    }
+
+    #[test]
+    fn the_default_method_is_global_and_covers_what_the_cell_can_see() {
+        assert_eq!(PlanOptions::default().refine.method, Method::Global);
+        let inputs = PlanInputs {
+            surface: example_surface("hirth"),
+            sensor: Sensor::default(),
+            cell: Cell::default_stage(),
+        };
+        let mut options = PlanOptions {
+            ipcs: 16,
+            reachable: Some(reachable::ReachOptions {
+                round: 400,
+                max_samples: 800,
+                diagnosis_samples: 100,
+                ..Default::default()
+            }),
+            ..Default::default()
+        };
+        options.global.generation.rounds = 3;
+        let plan = run(inputs, &options, &Quiet).unwrap();
+        let g = plan.global.as_ref().expect("the global report");
+        let scene = plan.scene();
+        // It reaches its target: what the cell can see less 0.1 point, at most 99.8 %.
+        let reach = plan.reachable.as_ref().unwrap();
+        assert_eq!(
+            g.coverage_target,
+            global::auto_target(reach.faces.count() as f64 / scene.inspectable.count as f64)
+        );
+        assert!(plan.coverage().faces >= g.required_faces);
+        assert!(plan.coverage_of_reachable().unwrap().count >= 0.995);
+        // Every pose is usable, and its column is what its configuration sees.
+        let checker = scene.checker(0);
+        let pool = &plan.refinement.pool;
+        for &k in &plan.visiting_order {
+            assert!(checker.valid(&pool.q[k]));
+            assert_eq!(pool.visibility.column(k), &checker.column_at(&pool.q[k]));
+        }
+        let mut order = plan.visiting_order.clone();
+        order.sort_unstable();
+        assert_eq!(order, plan.cover.chosen);
+        assert!(g.start_poses >= plan.visiting_order.len());
     }
 
     #[test]

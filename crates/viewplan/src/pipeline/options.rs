@@ -6,6 +6,7 @@ use serde::Serialize;
 use crate::cell::Cell;
 use crate::cover::CoverOptions;
 use crate::error::Error;
+use crate::global::GlobalOptions;
 use crate::reachable::ReachOptions;
 use crate::refine::RefineOptions;
 use crate::sensor::Sensor;
@@ -29,8 +30,11 @@ pub struct PlanOptions {
     pub standoff: Option<f64>,
     pub refine: RefineOptions,
     pub cover: CoverOptions,
-    /// Estimate the cell's reachable surface, to state coverage against it (`None`: skip).
+    /// Estimate the cell's reachable surface, to state coverage against it (`None`: skip;
+    /// the global method estimates it with the default options all the same).
     pub reachable: Option<ReachOptions>,
+    /// The global method's options (used when `refine.method` is global).
+    pub global: GlobalOptions,
 }
 
 impl Default for PlanOptions {
@@ -42,6 +46,7 @@ impl Default for PlanOptions {
             refine: RefineOptions::default(),
             cover: CoverOptions::default(),
             reachable: Some(ReachOptions::default()),
+            global: GlobalOptions::default(),
         }
     }
 }
@@ -77,6 +82,7 @@ impl PlanOptions {
         if let Some(r) = &self.reachable {
             r.validate()?;
         }
+        self.global.validate()?;
         self.cover.validate()
     }
 }

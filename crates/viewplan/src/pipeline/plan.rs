@@ -5,6 +5,7 @@
 use super::{CheckedCandidates, PlanOptions, StageTimes};
 use crate::bitset::BitSet;
 use crate::cover::CoverSolution;
+use crate::global::GlobalReport;
 use crate::reachable::ReachableSurface;
 use crate::refine::Refinement;
 use crate::scene::Scene;
@@ -21,6 +22,8 @@ pub struct Plan {
     pub tour: Tour,
     /// The cell's reachable surface, when it was estimated.
     pub reachable: Option<ReachableSurface>,
+    /// What the global method did, when it ran.
+    pub global: Option<GlobalReport>,
     pub options: PlanOptions,
     pub times: StageTimes,
 }

@@ -42,16 +42,21 @@ pub enum Method {
     Ws,
     /// Bayesian optimisation of eq. 15b.
     Bo,
+    /// The pose set optimised as a whole (design §6, global; the `global` module). The
+    /// refinement stage passes `Φ` on unrefined; the global stage builds the pool from it.
+    Global,
 }
 
 impl Method {
-    pub const ALL: [Method; 3] = [Method::Bc, Method::Ws, Method::Bo];
+    /// The paper's three methods (Table I).
+    pub const PAPER: [Method; 3] = [Method::Bc, Method::Ws, Method::Bo];
 
     pub fn name(self) -> &'static str {
         match self {
             Method::Bc => "bc",
             Method::Ws => "ws",
             Method::Bo => "bo",
+            Method::Global => "global",
         }
     }
 }
@@ -79,7 +84,7 @@ pub struct RefineOptions {
 impl Default for RefineOptions {
     fn default() -> Self {
         RefineOptions {
-            method: Method::Bo,
+            method: Method::Global,
             weights: ObjectiveWeights::default(),
             bo: BoOptions::default(),
             ws_count: None,
@@ -154,6 +159,7 @@ pub fn refine(
         Method::Bc => bc::refine(scene, set, opts),
         Method::Ws => ws::refine(scene, set.checks.len(), opts),
         Method::Bo => bo::refine(scene, set, opts, on_pose),
+        Method::Global => GrowingPool::new(scene, set).finish(Method::Global, 0.0),
     };
     r.seconds = t0.elapsed().as_secs_f64();
     r

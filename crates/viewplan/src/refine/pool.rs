@@ -19,8 +19,12 @@ pub enum PoseOrigin {
     Clamped(usize),
     /// An unfeasible candidate refined by BO.
     Refined(usize),
-    /// A random configuration (WS).
+    /// A random configuration (WS, and the global method's pool).
     Sampled,
+    /// A view aimed at faces the pool missed (global method, adaptive candidates).
+    Aimed,
+    /// A configuration found by column generation (global method).
+    Generated,
 }
 
 /// The configurations that go on to set cover, with their achieved visibility.
