@@ -246,6 +246,8 @@ fn table1_harness_equals_separate_plan_runs() {
         "0",
         "--bo-iterations",
         "6",
+        "--frontier",
+        "300",
         "--out",
         out.to_str().unwrap(),
     ]);
@@ -262,8 +264,9 @@ fn table1_harness_equals_separate_plan_runs() {
             .count()
             >= 7
     );
+    let runs = table["runs"].as_array().unwrap();
     for (name, example, ipcs) in [("gear", "gear", "10"), ("box", "parallelepiped", "8")] {
-        for method in ["bc", "ws", "bo"] {
+        for method in ["bc", "ws", "bo", "global"] {
             let plan_dir = dir.path().join(format!("{name}-{method}"));
             let o = viewplan(&[
                 "plan",
@@ -285,11 +288,14 @@ fn table1_harness_equals_separate_plan_runs() {
             assert!(o.status.success());
             let doc: serde_json::Value =
                 serde_json::from_slice(&std::fs::read(plan_dir.join("plan.json")).unwrap()).unwrap();
-            let run = table["runs"]
-                .as_array()
-                .unwrap()
+            let run = runs
                 .iter()
-                .find(|r| r["object"] == name && r["method"].as_str().unwrap().eq_ignore_ascii_case(method))
+                .find(|r| {
+                    r["object"] == name
+                        && r["method"]
+                            .as_str()
+                            .is_some_and(|m| m.eq_ignore_ascii_case(method))
+                })
                 .unwrap_or_else(|| panic!("{name} {method} in the table"));
             assert_eq!(run["ofips"], doc["totals"]["ofips"], "{name} {method}");
             assert_eq!(
@@ -298,6 +304,51 @@ fn table1_harness_equals_separate_plan_runs() {
             );
             assert_eq!(run["unfeasible"], doc["totals"]["unfeasible"], "{name} {method}");
         }
+        // The frontier column is the partial cover of 300 random configurations at the global
+        // plan's coverage: the same as planning so directly.
+        let global = runs
+            .iter()
+            .find(|r| r["object"] == name && r["method"] == "Global")
+            .unwrap();
+        let frontier = runs
+            .iter()
+            .find(|r| r["object"] == name && r["method"]["Frontier"] == 300)
+            .unwrap_or_else(|| panic!("{name}: a frontier run in {runs:?}"));
+        let target = global["coverage_count"].as_f64().unwrap().to_string();
+        let plan_dir = dir.path().join(format!("{name}-frontier"));
+        let o = viewplan(&[
+            "plan",
+            "--example",
+            example,
+            "--ipcs",
+            ipcs,
+            "--seed",
+            "0",
+            "--method",
+            "ws",
+            "--ws-count",
+            "300",
+            "--coverage-target",
+            &target,
+            "--cover-time-limit",
+            "30",
+            "--out",
+            plan_dir.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let doc: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(plan_dir.join("plan.json")).unwrap()).unwrap();
+        assert_eq!(frontier["ofips"], doc["totals"]["ofips"], "{name} frontier");
+        assert_eq!(frontier["coverage_count"], doc["totals"]["coverage"]["count"]);
+        // It reaches the global plan's coverage, or all its configurations see if less.
+        let reached = frontier["coverage_count"].as_f64().unwrap();
+        let ceiling = doc["totals"]["coverage_of_refined_set"]["count"]
+            .as_f64()
+            .unwrap();
+        assert!(
+            reached >= global["coverage_count"].as_f64().unwrap() || reached == ceiling,
+            "{name}: the frontier reaches the global plan's coverage or its own ceiling"
+        );
     }
 }
 
