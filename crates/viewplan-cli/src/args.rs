@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use anyhow::{bail, Result};
 use clap::{Args, ValueEnum};
 use viewplan::cell::Cell;
+use viewplan::global::GlobalOptions;
 use viewplan::mesh::{MeshOptions, Units, UpAxis};
 use viewplan::optim::BoOptions;
 use viewplan::pipeline::{PlanInputs, PlanOptions};
@@ -87,6 +88,37 @@ pub struct PlanningArgs {
     /// Standoff in metres (default: the middle of the depth of field).
     #[arg(long)]
     pub standoff: Option<f64>,
+}
+
+/// The global method's effort (design §6, global).
+#[derive(Args, Clone)]
+pub struct GlobalArgs {
+    /// Global: rounds of views aimed at the faces the pool misses (0: none).
+    #[arg(long, default_value_t = 4)]
+    pub aim_rounds: usize,
+    /// Global: missed faces aimed at per round.
+    #[arg(long, default_value_t = 48)]
+    pub aim_faces: usize,
+    /// Global: column-generation rounds that search joint space for better poses (0: none).
+    #[arg(long, default_value_t = 12)]
+    pub generation_rounds: usize,
+    /// Global: searches per round, from the poses the LP uses most.
+    #[arg(long, default_value_t = 16)]
+    pub generation_starts: usize,
+}
+
+impl GlobalArgs {
+    pub fn options(&self, seed: u64) -> GlobalOptions {
+        let mut o = GlobalOptions {
+            seed,
+            ..GlobalOptions::default()
+        };
+        o.aim.rounds = self.aim_rounds;
+        o.aim.faces_per_round = self.aim_faces;
+        o.generation.rounds = self.generation_rounds;
+        o.generation.starts = self.generation_starts;
+        o
+    }
 }
 
 /// How to estimate the cell's reachable surface (what any plan in the cell can see).

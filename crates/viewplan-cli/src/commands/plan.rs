@@ -8,7 +8,7 @@ use viewplan::cover::CoverOptions;
 use viewplan::output::write_plan;
 use viewplan::pipeline::{run as run_pipeline, Progress};
 
-use crate::args::{MeshArgs, PlanningArgs, ReachArgs, RefineMethodArgs};
+use crate::args::{GlobalArgs, MeshArgs, PlanningArgs, ReachArgs, RefineMethodArgs};
 use crate::progress::Bars;
 
 #[derive(Args)]
@@ -22,10 +22,13 @@ pub struct PlanArgs {
     /// Time limit of the exact set cover (HiGHS), seconds.
     #[arg(long, default_value_t = 60.0)]
     cover_time_limit: f64,
-    /// Instead of covering every face some pose sees, choose the fewest poses that see at
-    /// least this share (0–1) of the inspectable faces, e.g. 0.995.
+    /// Choose the fewest poses that see at least this share (0–1) of the inspectable faces,
+    /// e.g. 0.995. Default: for global, what the cell can see less 0.1 point, at most 0.998;
+    /// for bc, ws and bo, every face some pose sees.
     #[arg(long)]
     coverage_target: Option<f64>,
+    #[command(flatten)]
+    global: GlobalArgs,
     #[command(flatten)]
     reach: ReachArgs,
     /// Skip the reachable-surface estimate (coverage is then stated against the part only).
@@ -44,6 +47,7 @@ pub fn run(args: &PlanArgs) -> Result<()> {
         coverage_target: args.coverage_target,
     };
     options.reachable = (!args.no_reachable).then(|| args.reach.options(args.planning.seed));
+    options.global = args.global.options(args.planning.seed);
     // Checked before the part is read: a typo in an option fails at once.
     options.validate(&Default::default())?;
     let inputs = args.planning.inputs(&args.mesh)?;

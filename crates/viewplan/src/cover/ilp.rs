@@ -130,8 +130,69 @@ pub fn full_cover(rows: &[BitSet], poses: usize, how: Solve) -> Option<IlpOutcom
     solve(pb.optimise(Sense::Minimise), poses, &how, warm.as_deref())
 }
 
-/// The partial cover: the fewest poses whose rows weigh at least `required` together.
+/// A row seen by at least this many poses is left out of the partial cover's model until a
+/// solution leaves it uncovered ([`partial_cover`]).
+const OFTEN_SEEN: usize = 6;
+
+/// The partial cover: the fewest poses whose rows weigh at least `required` together — solved
+/// with rows added on demand. Most faces of a large part are seen by many poses, and a
+/// cover sees them anyway; the model first counts every row seen by at least
+/// [`OFTEN_SEEN`] poses as covered, and adds those a solution leaves uncovered before solving
+/// again. Counting rows as covered for free relaxes the problem, so each model's LP optimum
+/// is a lower bound on the full one; a solution that does cover every row left out is
+/// feasible for the full problem, hence optimal for it. (On the 69 000-face rabbit the full
+/// LP over 300 poses did not finish in 30 s.) The duals of rows left out are 0.
 pub fn partial_cover(
+    rows: &[BitSet],
+    weights: &[usize],
+    required: usize,
+    poses: usize,
+    how: Solve,
+) -> Option<IlpOutcome> {
+    let t0 = std::time::Instant::now();
+    let often = OFTEN_SEEN.max(poses / 8);
+    let mut modelled: Vec<bool> = rows.iter().map(|r| r.count() < often).collect();
+    loop {
+        let ids: Vec<usize> = (0..rows.len()).filter(|&r| modelled[r]).collect();
+        let free: usize = (0..rows.len())
+            .filter(|&r| !modelled[r])
+            .map(|r| weights[r])
+            .sum();
+        let sub_rows: Vec<BitSet> = ids.iter().map(|&r| rows[r].clone()).collect();
+        let sub_weights: Vec<usize> = ids.iter().map(|&r| weights[r]).collect();
+        let remaining = (how.time_limit - t0.elapsed().as_secs_f64()).max(0.1);
+        let mut out = partial_cover_of_rows(
+            &sub_rows,
+            &sub_weights,
+            required.saturating_sub(free),
+            poses,
+            Solve {
+                time_limit: remaining,
+                ..how
+            },
+        )?;
+        let uncovered: Vec<usize> = (0..rows.len())
+            .filter(|&r| !modelled[r] && rows[r].ones().map(|p| out.x[p]).sum::<f64>() < 1.0 - 1e-9)
+            .collect();
+        if uncovered.is_empty() {
+            if !out.row_duals.is_empty() {
+                let mut duals = vec![0.0; rows.len() + 1];
+                for (k, &r) in ids.iter().enumerate() {
+                    duals[r] = out.row_duals[k];
+                }
+                duals[rows.len()] = out.row_duals[ids.len()];
+                out.row_duals = duals;
+            }
+            return Some(out);
+        }
+        for r in uncovered {
+            modelled[r] = true;
+        }
+    }
+}
+
+/// The partial cover with every row in the model.
+fn partial_cover_of_rows(
     rows: &[BitSet],
     weights: &[usize],
     required: usize,

@@ -8,6 +8,8 @@
 //! directions only, or — on a 6-DOF arm — anything, since a uniform joint sample of an arm
 //! rarely looks at the part at all.
 
+use std::collections::BTreeMap;
+
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rayon::prelude::*;
@@ -15,6 +17,7 @@ use serde::Serialize;
 
 use super::aimed_views::aimed_views;
 use crate::bitset::BitSet;
+use crate::feasibility::Reason;
 use crate::refine::{PoseOrigin, PosePool};
 use crate::scene::Scene;
 
@@ -52,6 +55,8 @@ pub struct AimRound {
     pub aimed: usize,
     pub views: usize,
     pub feasible: usize,
+    /// The unfeasible views by reason.
+    pub unfeasible_by_reason: BTreeMap<Reason, usize>,
     /// Faces the new poses see that the pool missed.
     pub found: usize,
 }
@@ -88,20 +93,27 @@ pub fn aim_at_missed(scene: &Scene, pool: &mut PosePool, opts: &AimOptions, seed
             })
             .collect();
         let base = (round as u64 + 1) << 32;
-        let found: Vec<Option<(Vec<f64>, BitSet)>> = views
+        let found: Vec<Result<(Vec<f64>, BitSet), Reason>> = views
             .par_iter()
             .enumerate()
             .map(|(k, (f, target))| {
                 let check =
                     checker.check_view((base + k as u64) as usize, target, &scene.surface.normals[*f]);
-                check.feasible.then(|| {
-                    let column = checker.column_at(&check.q);
-                    (check.q, column)
-                })
+                match check.reason {
+                    None => {
+                        let column = checker.column_at(&check.q);
+                        Ok((check.q, column))
+                    }
+                    Some(r) => Err(r),
+                }
             })
             .collect();
         let before = seen.count();
         let mut feasible = 0;
+        let mut unfeasible_by_reason = BTreeMap::new();
+        for r in found.iter().filter_map(|f| f.as_ref().err()) {
+            *unfeasible_by_reason.entry(*r).or_default() += 1;
+        }
         for (q, column) in found.into_iter().flatten() {
             feasible += 1;
             seen.union_with(&column);
@@ -115,6 +127,7 @@ pub fn aim_at_missed(scene: &Scene, pool: &mut PosePool, opts: &AimOptions, seed
             aimed: targets.len(),
             views: views.len(),
             feasible,
+            unfeasible_by_reason,
             found: gained,
         });
         if gained == 0 {

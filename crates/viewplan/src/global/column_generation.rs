@@ -189,14 +189,15 @@ pub fn generate(
             generated,
             evaluations,
         });
-        last = Some(prices);
         if added.is_empty() {
+            last = Some(prices);
             converged = true;
             break;
         }
         for k in added {
             active.push(k);
         }
+        last = Some(prices);
         in_active = BitSet::new(pool.len());
         for &k in &active {
             in_active.set(k);

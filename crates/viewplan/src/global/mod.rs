@@ -50,6 +50,13 @@ const POOL_PRICING_ROUNDS: usize = 60;
 /// otherwise): the start only has to be good, the final cover is the one that must be exact.
 const START_TIME_LIMIT: f64 = 3.0;
 
+/// Time limit of each LP of column generation, seconds at most: a failed LP ends column
+/// generation (the exact cover of what it has then still follows).
+const LP_TIME_LIMIT: f64 = 10.0;
+
+/// Passes of the search at most, each after the target rose with faces the last one found.
+const SEARCH_PASSES: usize = 3;
+
 /// Options of the global method.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct GlobalOptions {
@@ -136,9 +143,11 @@ pub struct GlobalReport {
     pub active: usize,
     pub adaptive: Vec<AimRound>,
     pub generation: Vec<GenerationRound>,
-    /// The exact cover of the pool before the search: its size and coverage (faces).
+    /// The exact cover of the pool before the search: its size, coverage (faces) and the
+    /// faces it had to see (the target rises when the search finds faces the pool missed).
     pub start_poses: usize,
     pub start_faces: usize,
+    pub start_required_faces: usize,
     /// The LP optimum over the final pool (a lower bound on any of its covers) when pricing
     /// converged, and the plan's gap to it.
     pub lp_bound: Option<f64>,
@@ -186,20 +195,25 @@ pub fn optimise(
         adaptive: t.elapsed().as_secs_f64(),
         ..Default::default()
     };
+    let lp_limit = cover_opts.time_limit.min(LP_TIME_LIMIT);
+    let g = &opts.generation;
     // The target, from what the cell can see: the sampled reachable surface and whatever the
-    // aimed views found beyond it.
-    let mut seen = pool.visibility.union_all();
-    seen.union_with(&reach.faces);
-    seen.intersect_with(&s.mask);
-    let target = cover_opts
-        .coverage_target
-        .or(opts.coverage_target)
-        .unwrap_or_else(|| auto_target(seen.count() as f64 / s.count as f64));
-    let mut coverable = pool.visibility.union_all();
-    coverable.intersect_with(&s.mask);
-    let required = cover::required_faces(target, s.count, coverable.count());
-    let lp_limit = cover_opts.time_limit;
-    let exact = CoverOptions {
+    // pool sees beyond it (aimed views, and later generated ones).
+    let aim_of = |pool: &PosePool| {
+        let mut seen = pool.visibility.union_all();
+        seen.union_with(&reach.faces);
+        seen.intersect_with(&s.mask);
+        let target = cover_opts
+            .coverage_target
+            .or(opts.coverage_target)
+            .unwrap_or_else(|| auto_target(seen.count() as f64 / s.count as f64));
+        let mut coverable = pool.visibility.union_all();
+        coverable.intersect_with(&s.mask);
+        (target, cover::required_faces(target, s.count, coverable.count()))
+    };
+    let (mut target, mut required) = aim_of(&pool);
+    let start_required = required;
+    let exact_at = |target: f64| CoverOptions {
         coverage_target: Some(target),
         ..*cover_opts
     };
@@ -207,7 +221,6 @@ pub fn optimise(
     // The start: the exact cover of the pool as it is.
     let t = Instant::now();
     let first = column_generation::greedy_start(scene, &pool, required);
-    let g = &opts.generation;
     let priced = column_generation::generate(
         scene,
         &mut pool,
@@ -221,52 +234,71 @@ pub fn optimise(
     );
     let start_opts = CoverOptions {
         time_limit: (cover_opts.time_limit / 4.0).min(START_TIME_LIMIT),
-        ..exact
+        ..exact_at(target)
     };
     let start = cover_over(&pool, &priced.active, s.mask.clone(), &start_opts);
     let start_faces = covered_faces(&pool, &start.chosen, &s.mask);
     seconds.start = t.elapsed().as_secs_f64();
 
-    // Column generation with search, then the pool priced to convergence.
+    // Column generation with search. Generated poses may see faces nothing in the pool saw
+    // (on an arm, most of what it can see): then the target rises with them and the search
+    // runs again, at most `SEARCH_PASSES` times.
     let t = Instant::now();
-    let mut searched = column_generation::generate(
-        scene,
-        &mut pool,
-        required,
-        priced.active,
-        g,
-        g.rounds,
-        true,
-        opts.seed,
-        lp_limit,
-    );
-    let rounds_exhausted = !searched.converged;
-    let mut rounds = std::mem::take(&mut searched.rounds);
-    let closed = if searched.converged {
-        searched
-    } else {
-        let c = column_generation::generate(
+    let mut active = priced.active;
+    let mut rounds = Vec::new();
+    let mut rounds_exhausted = false;
+    for pass in 0..SEARCH_PASSES {
+        let mut searched = column_generation::generate(
             scene,
             &mut pool,
             required,
-            searched.active,
+            active,
             g,
-            POOL_PRICING_ROUNDS,
-            false,
-            opts.seed,
+            g.rounds,
+            true,
+            opts.seed ^ ((pass as u64) << 40),
             lp_limit,
         );
-        rounds.extend(c.rounds.iter().cloned());
-        c
-    };
+        rounds_exhausted = !searched.converged;
+        rounds.append(&mut searched.rounds);
+        active = searched.active;
+        let (t2, r2) = aim_of(&pool);
+        if r2 < required + (s.count / 1000).max(1) {
+            break;
+        }
+        (target, required) = (t2, r2);
+        // The active set must reach the new requirement for the LP to be feasible.
+        for k in column_generation::greedy_start(scene, &pool, required) {
+            if !active.contains(&k) {
+                active.push(k);
+            }
+        }
+    }
+    // Then the pool priced to convergence, so the last LP bounds the pool.
+    let closed = column_generation::generate(
+        scene,
+        &mut pool,
+        required,
+        active,
+        g,
+        POOL_PRICING_ROUNDS,
+        false,
+        opts.seed,
+        lp_limit,
+    );
+    rounds.extend(closed.rounds.iter().cloned());
     seconds.generation = t.elapsed().as_secs_f64();
 
     let t = Instant::now();
-    let mut cover = cover_over(&pool, &closed.active, s.mask.clone(), &exact);
+    let mut cover = cover_over(&pool, &closed.active, s.mask.clone(), &exact_at(target));
     let faces = covered_faces(&pool, &cover.chosen, &s.mask);
-    let worse = cover.chosen.len() > start.chosen.len()
-        || (cover.chosen.len() == start.chosen.len() && faces < start_faces)
-        || faces < required.min(start_faces);
+    // The start stays where it meets the final requirement with fewer poses, or with as many
+    // and more faces, or where the final cover failed to meet it.
+    let start_qualifies = start_faces >= required;
+    let worse = start_qualifies
+        && (cover.chosen.len() > start.chosen.len()
+            || (cover.chosen.len() == start.chosen.len() && faces < start_faces)
+            || faces < required);
     if worse {
         cover = start.clone();
     }
@@ -299,6 +331,7 @@ pub fn optimise(
         generation: rounds,
         start_poses: start.chosen.len(),
         start_faces,
+        start_required_faces: start_required,
         lp_bound,
         gap,
         rounds_exhausted,
@@ -493,10 +526,14 @@ mod tests {
         assert_eq!(r.coverage_target, auto_target(reachable));
         let faces = covered_faces(&one.pool, &one.cover.chosen, &s.mask);
         assert!(faces >= r.required_faces, "{faces} < {}", r.required_faces);
-        // Never worse than the start: no more poses, and as many only with no less coverage.
-        assert!(one.cover.chosen.len() <= r.start_poses);
-        if one.cover.chosen.len() == r.start_poses {
-            assert!(faces >= r.start_faces);
+        // Never worse than the start: where the start meets the final requirement, no more
+        // poses, and as many only with no less coverage.
+        assert!(r.required_faces >= r.start_required_faces);
+        if r.start_faces >= r.required_faces {
+            assert!(one.cover.chosen.len() <= r.start_poses);
+            if one.cover.chosen.len() == r.start_poses {
+                assert!(faces >= r.start_faces);
+            }
         }
         // The LP bound of the final pool is a lower bound of the plan.
         if let Some(b) = r.lp_bound {
