@@ -134,8 +134,8 @@ pub fn full_cover(rows: &[BitSet], poses: usize, how: Solve) -> Option<IlpOutcom
 /// solution leaves it uncovered ([`partial_cover`]).
 const OFTEN_SEEN: usize = 6;
 
-/// The partial cover: the fewest poses whose rows weigh at least `required` together — solved
-/// with rows added on demand. Most faces of a large part are seen by many poses, and a
+/// The partial cover: the fewest poses whose rows weigh at least `required` together; its LP
+/// relaxation is solved with rows added on demand. Most faces of a large part are seen by many poses, and a
 /// cover sees them anyway; the model first counts every row seen by at least
 /// [`OFTEN_SEEN`] poses as covered, and adds those a solution leaves uncovered before solving
 /// again. Counting rows as covered for free relaxes the problem, so each model's LP optimum
@@ -149,6 +149,11 @@ pub fn partial_cover(
     poses: usize,
     how: Solve,
 ) -> Option<IlpOutcome> {
+    // The ILP gets every row at once: each round of rows would restart its search and share
+    // out its time limit (on the Table I hirth that cost a pose in one run of five).
+    if how.integer {
+        return partial_cover_of_rows(rows, weights, required, poses, how);
+    }
     let t0 = std::time::Instant::now();
     let often = OFTEN_SEEN.max(poses / 8);
     let mut modelled: Vec<bool> = rows.iter().map(|r| r.count() < often).collect();

@@ -73,35 +73,36 @@ pub struct Generation {
     pub converged: bool,
 }
 
+/// What the LP covers: the faces it models, how many of them it must see, and its time limit.
+#[derive(Clone, Debug)]
+pub struct LpTarget {
+    /// The inspectable faces, or on a part with very many of them a uniform sample (see
+    /// `super::optimise`).
+    pub faces: BitSet,
+    pub required: usize,
+    pub time_limit: f64,
+}
+
 /// The LP of the partial cover over the poses `active` of `pool`.
-fn restricted_lp(
-    scene: &Scene,
-    pool: &PosePool,
-    active: &[usize],
-    required: usize,
-    time_limit: f64,
-) -> Option<FacePrices> {
+fn restricted_lp(pool: &PosePool, active: &[usize], lp: &LpTarget) -> Option<FacePrices> {
     let columns = active
         .iter()
         .map(|&k| pool.visibility.column(k).clone())
         .collect();
     let m = VisibilityMatrix::from_columns(pool.visibility.face_count(), columns);
-    face_prices(&m, &scene.inspectable.mask, required, time_limit)
+    face_prices(&m, &lp.faces, lp.required, lp.time_limit)
 }
 
 /// Runs rounds from `active` (at most `max_rounds`; searching for new configurations when
 /// `search`), growing `pool` and `active`. Deterministic for `seed` at any thread count.
-#[allow(clippy::too_many_arguments)]
 pub fn generate(
     scene: &Scene,
     pool: &mut PosePool,
-    required: usize,
+    lp: &LpTarget,
     mut active: Vec<usize>,
     opts: &GenerationOptions,
-    max_rounds: usize,
-    search: bool,
+    (max_rounds, search): (usize, bool),
     seed: u64,
-    lp_time_limit: f64,
 ) -> Generation {
     let checker = scene.checker(seed);
     let limits = scene.model.chain().limits();
@@ -114,7 +115,7 @@ pub fn generate(
     let mut last = None;
     let mut converged = false;
     for round in 0..max_rounds {
-        let Some(prices) = restricted_lp(scene, pool, &active, required, lp_time_limit) else {
+        let Some(prices) = restricted_lp(pool, &active, lp) else {
             break;
         };
         let priced = prices.priced_faces();

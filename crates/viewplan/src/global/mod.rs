@@ -40,7 +40,7 @@ use crate::scene::Scene;
 use crate::visibility::VisibilityMatrix;
 
 pub use adaptive_pool::{AimOptions, AimRound};
-pub use column_generation::{GenerationOptions, GenerationRound};
+pub use column_generation::{GenerationOptions, GenerationRound, LpTarget};
 pub use pricing::SearchOptions;
 
 /// Rounds of pool-only pricing at most, before the start cover and after the search.
@@ -53,6 +53,13 @@ const START_TIME_LIMIT: f64 = 3.0;
 /// Time limit of each LP of column generation, seconds at most: a failed LP ends column
 /// generation (the exact cover of what it has then still follows).
 const LP_TIME_LIMIT: f64 = 10.0;
+
+/// Column generation models at most this many inspectable faces: on a part with more, a
+/// uniform sample of them (seeded). The LP's rows are the patterns of poses seeing a face,
+/// and they multiply with the faces: on the 69 000-face rabbit, LPs over 250 poses took
+/// over 10 s each. Faces are many and alike, so a sample prices poses nearly as well; the
+/// final cover is exact over every face, and its LP bound is then not claimed.
+const MAX_LP_FACES: usize = 6_000;
 
 /// Passes of the search at most, each after the target rose with faces the last one found.
 const SEARCH_PASSES: usize = 3;
@@ -221,22 +228,30 @@ pub fn optimise(
     // The start: the exact cover of the pool as it is.
     let t = Instant::now();
     let first = column_generation::greedy_start(scene, &pool, required);
+    let lp_faces = face_sample(&s.mask, opts.seed);
+    let lp_at = |required: usize| LpTarget {
+        required: if lp_faces.count() == s.count {
+            required
+        } else {
+            (required as f64 * lp_faces.count() as f64 / s.count as f64).ceil() as usize
+        },
+        faces: lp_faces.clone(),
+        time_limit: lp_limit,
+    };
     let priced = column_generation::generate(
         scene,
         &mut pool,
-        required,
+        &lp_at(required),
         first,
         g,
-        POOL_PRICING_ROUNDS,
-        false,
+        (POOL_PRICING_ROUNDS, false),
         opts.seed,
-        lp_limit,
     );
     let start_opts = CoverOptions {
         time_limit: (cover_opts.time_limit / 4.0).min(START_TIME_LIMIT),
         ..exact_at(target)
     };
-    let start = cover_over(&pool, &priced.active, s.mask.clone(), &start_opts);
+    let start = exact_cover(&pool, &priced.active, &s.mask, &lp_faces, required, &start_opts);
     let start_faces = covered_faces(&pool, &start.chosen, &s.mask);
     seconds.start = t.elapsed().as_secs_f64();
 
@@ -251,13 +266,11 @@ pub fn optimise(
         let mut searched = column_generation::generate(
             scene,
             &mut pool,
-            required,
+            &lp_at(required),
             active,
             g,
-            g.rounds,
-            true,
+            (g.rounds, true),
             opts.seed ^ ((pass as u64) << 40),
-            lp_limit,
         );
         rounds_exhausted = !searched.converged;
         rounds.append(&mut searched.rounds);
@@ -278,19 +291,24 @@ pub fn optimise(
     let closed = column_generation::generate(
         scene,
         &mut pool,
-        required,
+        &lp_at(required),
         active,
         g,
-        POOL_PRICING_ROUNDS,
-        false,
+        (POOL_PRICING_ROUNDS, false),
         opts.seed,
-        lp_limit,
     );
     rounds.extend(closed.rounds.iter().cloned());
     seconds.generation = t.elapsed().as_secs_f64();
 
     let t = Instant::now();
-    let mut cover = cover_over(&pool, &closed.active, s.mask.clone(), &exact_at(target));
+    let mut cover = exact_cover(
+        &pool,
+        &closed.active,
+        &s.mask,
+        &lp_faces,
+        required,
+        &exact_at(target),
+    );
     let faces = covered_faces(&pool, &cover.chosen, &s.mask);
     // The start stays where it meets the final requirement with fewer poses, or with as many
     // and more faces, or where the final cover failed to meet it.
@@ -304,8 +322,8 @@ pub fn optimise(
     }
     seconds.cover = t.elapsed().as_secs_f64();
 
-    let lp_bound = closed
-        .converged
+    let sampled = lp_faces.count() != s.count;
+    let lp_bound = (closed.converged && !sampled)
         .then(|| closed.last.as_ref().map(|p| p.lp_value))
         .flatten();
     let gap = lp_bound.map(|b| {
@@ -340,6 +358,42 @@ pub fn optimise(
     GlobalResult { pool, cover, report }
 }
 
+/// The margin over the target when the cover is solved over a sample of the faces: about
+/// twice the sampling error of a 0.2 % share over 6000 faces.
+const SAMPLE_MARGIN: f64 = 0.001;
+
+/// The exact partial cover over `active` seeing `required` of the `inspectable` faces. Where
+/// column generation modelled a sample of the faces (`modelled`), the ILP over all of them is
+/// out of reach too (on the rabbit it did not find a bound in 30 s), so it is solved over the
+/// sample with the target raised by [`SAMPLE_MARGIN`], and kept if it reaches `required`
+/// over all faces; otherwise greedy over all faces is the cover.
+fn exact_cover(
+    pool: &PosePool,
+    active: &[usize],
+    inspectable: &BitSet,
+    modelled: &BitSet,
+    required: usize,
+    opts: &CoverOptions,
+) -> CoverSolution {
+    if modelled.count() == inspectable.count() {
+        return cover_over(pool, active, inspectable.clone(), opts);
+    }
+    let target = opts.coverage_target.unwrap_or(1.0);
+    let o = CoverOptions {
+        coverage_target: Some((target + SAMPLE_MARGIN).min(1.0)),
+        ..*opts
+    };
+    let sol = cover_over(pool, active, modelled.clone(), &o);
+    if !sol.chosen.is_empty() && covered_faces(pool, &sol.chosen, inspectable) >= required {
+        return sol;
+    }
+    let greedy_only = CoverOptions {
+        exact: false,
+        ..*opts
+    };
+    cover_over(pool, active, inspectable.clone(), &greedy_only)
+}
+
 /// The exact partial cover over the poses `active` of `pool`, with its indices mapped back
 /// to the pool. (Not warm-started from the start cover: with that incumbent HiGHS 1.x
 /// reported it optimal on the built-in gear although a cover of 25 exists against its 29;
@@ -360,6 +414,20 @@ fn cover_over(pool: &PosePool, active: &[usize], inspectable: BitSet, opts: &Cov
     map(&mut sol.chosen);
     map(&mut sol.greedy);
     sol
+}
+
+/// The faces of `mask`, or a uniform sample of [`MAX_LP_FACES`] of them.
+fn face_sample(mask: &BitSet, seed: u64) -> BitSet {
+    use rand::seq::SliceRandom;
+    use rand::SeedableRng;
+    let mut faces: Vec<usize> = mask.ones().collect();
+    if faces.len() <= MAX_LP_FACES {
+        return mask.clone();
+    }
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x4c50_4641);
+    faces.shuffle(&mut rng);
+    faces.truncate(MAX_LP_FACES);
+    BitSet::from_indices(mask.len(), faces)
 }
 
 fn covered_faces(pool: &PosePool, chosen: &[usize], inspectable: &BitSet) -> usize {
@@ -466,6 +534,22 @@ mod tests {
             assert!(checker.valid(&pool.q[k]));
             assert_eq!(pool.visibility.column(k), &checker.column_at(&pool.q[k]));
         }
+    }
+
+    #[test]
+    fn column_generation_models_a_seeded_sample_of_a_very_large_part() {
+        let small = BitSet::from_fn(5000, |f| f % 3 != 0);
+        assert_eq!(face_sample(&small, 1), small, "small parts are modelled whole");
+        let large = BitSet::from_fn(30_000, |f| f % 4 != 0);
+        let a = face_sample(&large, 1);
+        assert_eq!(a.count(), MAX_LP_FACES);
+        assert_eq!(
+            a.count_and(&large),
+            MAX_LP_FACES,
+            "a sample of the inspectable faces"
+        );
+        assert_eq!(face_sample(&large, 1), a, "deterministic for a seed");
+        assert_ne!(face_sample(&large, 2), a);
     }
 
     fn small_options() -> GlobalOptions {
