@@ -223,6 +223,18 @@ fn coverage_writes_json_atomically() {
     assert_eq!(line(&first), line(&second));
 }
 
+/// `plan --example EXAMPLE --ipcs IPCS --seed 0 --cover-time-limit 30 EXTRA --out DIR`, and
+/// its plan.json.
+fn example_plan(dir: &Path, example: &str, ipcs: &str, extra: &[&str]) -> serde_json::Value {
+    let mut args = vec!["plan", "--example", example, "--ipcs", ipcs, "--seed", "0"];
+    args.extend_from_slice(&["--cover-time-limit", "30"]);
+    args.extend_from_slice(extra);
+    args.extend_from_slice(&["--out", dir.to_str().unwrap()]);
+    let o = viewplan(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_slice(&std::fs::read(dir.join("plan.json")).unwrap()).unwrap()
+}
+
 #[test]
 fn table1_harness_equals_separate_plan_runs() {
     let dir = tempfile::tempdir().unwrap();
@@ -268,26 +280,12 @@ fn table1_harness_equals_separate_plan_runs() {
     for (name, example, ipcs) in [("gear", "gear", "10"), ("box", "parallelepiped", "8")] {
         for method in ["bc", "ws", "bo", "global"] {
             let plan_dir = dir.path().join(format!("{name}-{method}"));
-            let o = viewplan(&[
-                "plan",
-                "--example",
+            let doc = example_plan(
+                &plan_dir,
                 example,
-                "--ipcs",
                 ipcs,
-                "--seed",
-                "0",
-                "--method",
-                method,
-                "--bo-iterations",
-                "6",
-                "--cover-time-limit",
-                "30",
-                "--out",
-                plan_dir.to_str().unwrap(),
-            ]);
-            assert!(o.status.success());
-            let doc: serde_json::Value =
-                serde_json::from_slice(&std::fs::read(plan_dir.join("plan.json")).unwrap()).unwrap();
+                &["--method", method, "--bo-iterations", "6"],
+            );
             let run = runs
                 .iter()
                 .find(|r| {
@@ -316,28 +314,19 @@ fn table1_harness_equals_separate_plan_runs() {
             .unwrap_or_else(|| panic!("{name}: a frontier run in {runs:?}"));
         let target = global["coverage_count"].as_f64().unwrap().to_string();
         let plan_dir = dir.path().join(format!("{name}-frontier"));
-        let o = viewplan(&[
-            "plan",
-            "--example",
+        let doc = example_plan(
+            &plan_dir,
             example,
-            "--ipcs",
             ipcs,
-            "--seed",
-            "0",
-            "--method",
-            "ws",
-            "--ws-count",
-            "300",
-            "--coverage-target",
-            &target,
-            "--cover-time-limit",
-            "30",
-            "--out",
-            plan_dir.to_str().unwrap(),
-        ]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        let doc: serde_json::Value =
-            serde_json::from_slice(&std::fs::read(plan_dir.join("plan.json")).unwrap()).unwrap();
+            &[
+                "--method",
+                "ws",
+                "--ws-count",
+                "300",
+                "--coverage-target",
+                &target,
+            ],
+        );
         assert_eq!(frontier["ofips"], doc["totals"]["ofips"], "{name} frontier");
         assert_eq!(frontier["coverage_count"], doc["totals"]["coverage"]["count"]);
         // It reaches the global plan's coverage, or all its configurations see if less.

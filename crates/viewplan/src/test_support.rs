@@ -9,7 +9,7 @@ use crate::cell::Cell;
 use crate::feasibility::FeasibleSet;
 use crate::geometry::Pose;
 use crate::mesh::{cross, dot, sub, MeshOptions, RawMesh, Units, UpAxis};
-use crate::pipeline::{check_candidates, PlanInputs, PlanOptions};
+use crate::pipeline::{check_candidates, CheckedCandidates, PlanInputs, PlanOptions};
 use crate::scene::Scene;
 use crate::sensor::Sensor;
 use crate::surface::{MeshInput, Surface};
@@ -70,10 +70,10 @@ pub fn cube() -> Surface {
     Surface::from_raw(raw, &options, "cube".into(), String::new()).unwrap()
 }
 
-/// The built-in gear in the default cell with `ipcs` candidates checked (seed `seed`).
-pub fn gear_candidates(seed: u64, ipcs: usize) -> (Scene, FeasibleSet) {
+/// `surface` in the default cell with `ipcs` candidates checked (seed `seed`).
+pub fn checked_candidates(surface: Surface, ipcs: usize, seed: u64) -> CheckedCandidates {
     let inputs = PlanInputs {
-        surface: example_surface("gear"),
+        surface,
         sensor: Sensor::default(),
         cell: Cell::default_stage(),
     };
@@ -82,7 +82,12 @@ pub fn gear_candidates(seed: u64, ipcs: usize) -> (Scene, FeasibleSet) {
         seed,
         ..Default::default()
     };
-    let checked = check_candidates(inputs, &options).unwrap();
+    check_candidates(inputs, &options).unwrap()
+}
+
+/// The built-in gear in the default cell with `ipcs` candidates checked (seed `seed`).
+pub fn gear_candidates(seed: u64, ipcs: usize) -> (Scene, FeasibleSet) {
+    let checked = checked_candidates(example_surface("gear"), ipcs, seed);
     (checked.scene, checked.set)
 }
 

@@ -452,28 +452,11 @@ fn count_origins(pool: &PosePool) -> PoolCounts {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::cell::Cell;
     use crate::mesh::MeshOptions;
-    use crate::pipeline::{check_candidates, PlanInputs, PlanOptions};
     use crate::reachable::{estimate, ReachOptions};
     use crate::refine::{self, Method, RefineOptions};
-    use crate::sensor::Sensor;
     use crate::surface::Surface;
-    use crate::test_support::{at_one_and_two_threads, example_surface};
-
-    fn checked(surface: Surface, ipcs: usize, seed: u64) -> crate::pipeline::CheckedCandidates {
-        let inputs = PlanInputs {
-            surface,
-            sensor: Sensor::default(),
-            cell: Cell::default_stage(),
-        };
-        let options = PlanOptions {
-            ipcs,
-            seed,
-            ..Default::default()
-        };
-        check_candidates(inputs, &options).unwrap()
-    }
+    use crate::test_support::{at_one_and_two_threads, checked_candidates, example_surface};
 
     /// `Φ` as the refinement stage passes it to the global method.
     fn feasible_pool(c: &crate::pipeline::CheckedCandidates) -> PosePool {
@@ -493,7 +476,7 @@ mod tests {
             String::new(),
         )
         .unwrap();
-        let c = checked(surface, 50, 0);
+        let c = checked_candidates(surface, 50, 0);
         let s = &c.scene.surface;
         // The pocket: 30 × 30 mm in x and y from −10 mm, 10 mm under the top (z = 40 mm).
         let in_pocket = |f: usize| {
@@ -569,7 +552,7 @@ mod tests {
 
     #[test]
     fn the_global_step_never_loses_against_its_start_and_is_deterministic() {
-        let c = checked(example_surface("gear"), 16, 1);
+        let c = checked_candidates(example_surface("gear"), 16, 1);
         let reach = estimate(
             &c.scene,
             &ReachOptions {
