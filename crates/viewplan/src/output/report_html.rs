@@ -96,6 +96,19 @@ pub fn report_html(plan: &Plan, steps: &[PlanStep], colors: &[[u8; 3]]) -> Strin
             ),
             _ => "not estimated".into(),
         }),
+        ("global method", match &plan.global {
+            Some(g) => format!(
+                "target {:.2} %; pool {} feasible + {} sampled + {} aimed + {} generated; exact cover before the search {} poses; LP bound of the final pool {}",
+                100.0 * g.coverage_target,
+                g.pool.feasible,
+                g.pool.sampled,
+                g.pool.aimed,
+                g.pool.generated,
+                g.start_poses,
+                g.lp_bound.map_or("not proven".to_string(), |b| format!("{b:.2}"))
+            ),
+            None => "not used".into(),
+        }),
         ("faces left uncovered", format!("{uncovered} ({} seen by no pose of the refined set)", c.uncoverable.len())),
         ("set cover", format!("{:?}, LP bound {:.2}, gap {:.2} %, greedy {} poses, rows {} → {} → {}", c.status, c.lp_bound, 100.0 * c.gap, c.greedy.len(), c.rows, c.unique_rows, c.reduced_rows)),
         ("tour", format!("{:.1} s ({} order; given order {:.1} s)", plan.tour.time, if plan.tour.exact { "exact" } else { "heuristic" }, plan.tour.unordered_time)),
