@@ -16,6 +16,8 @@
 //! 5. The exact cover of the final active set is the plan — unless it needs more poses than
 //!    the start, or as many but less coverage, in which case the start stays: the global step
 //!    never makes the plan worse.
+//! 6. [`merge`]: pairs of chosen poses are replaced by one configuration that sees what only
+//!    they saw, while the cover keeps its requirement.
 //!
 //! The coverage target is by default what the cell can see less 0.1 point, at most 99.8 % of
 //! the inspectable faces ([`auto_target`]): the last faces of a part are the ones only a few
@@ -25,6 +27,7 @@
 pub mod adaptive_pool;
 pub mod aimed_views;
 pub mod column_generation;
+pub mod merge;
 pub mod pricing;
 
 use std::time::Instant;
@@ -161,6 +164,9 @@ pub struct GlobalReport {
     pub gap: Option<f64>,
     /// The search rounds ran out before column generation converged.
     pub rounds_exhausted: bool,
+    /// Pairs of chosen poses replaced by one new configuration after the cover (the LP
+    /// bound is that of the pool before these).
+    pub merges: usize,
     pub evaluations: usize,
     pub seconds: GlobalSeconds,
 }
@@ -172,6 +178,7 @@ pub struct GlobalSeconds {
     pub start: f64,
     pub generation: f64,
     pub cover: f64,
+    pub merge: f64,
 }
 
 /// The pool, the chosen cover (indices into the pool) and the report.
@@ -322,6 +329,21 @@ pub fn optimise(
     }
     seconds.cover = t.elapsed().as_secs_f64();
 
+    // Pairs of chosen poses replaced by one configuration that sees what only they saw.
+    let t = Instant::now();
+    let (merged, merges) = merge::merge_pairs(
+        scene,
+        &mut pool,
+        cover.chosen.clone(),
+        required,
+        &g.search,
+        opts.seed,
+    );
+    if merges > 0 {
+        cover.chosen = merged;
+    }
+    seconds.merge = t.elapsed().as_secs_f64();
+
     let sampled = lp_faces.count() != s.count;
     let lp_bound = (closed.converged && !sampled)
         .then(|| closed.last.as_ref().map(|p| p.lp_value))
@@ -339,6 +361,9 @@ pub fn optimise(
         cover.lp_bound = b;
         cover.dual_bound = cover.dual_bound.max(b);
     }
+    if let Some(g) = gap {
+        cover.gap = g;
+    }
     let report = GlobalReport {
         coverage_target: target,
         required_faces: required,
@@ -353,6 +378,7 @@ pub fn optimise(
         lp_bound,
         gap,
         rounds_exhausted,
+        merges,
         seconds,
     };
     GlobalResult { pool, cover, report }
