@@ -22,7 +22,6 @@ use crate::bitset::BitSet;
 use crate::cover::{face_prices, FacePrices};
 use crate::refine::{PoseOrigin, PosePool};
 use crate::scene::Scene;
-use crate::visibility::VisibilityMatrix;
 
 /// Effort of column generation.
 #[derive(Clone, Copy, Debug)]
@@ -85,11 +84,7 @@ pub struct LpTarget {
 
 /// The LP of the partial cover over the poses `active` of `pool`.
 fn restricted_lp(pool: &PosePool, active: &[usize], lp: &LpTarget) -> Option<FacePrices> {
-    let columns = active
-        .iter()
-        .map(|&k| pool.visibility.column(k).clone())
-        .collect();
-    let m = VisibilityMatrix::from_columns(pool.visibility.face_count(), columns);
+    let m = pool.visibility.restricted_to(active);
     face_prices(&m, &lp.faces, lp.required, lp.time_limit)
 }
 

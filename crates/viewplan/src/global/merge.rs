@@ -44,16 +44,8 @@ pub fn merge_pairs(
                 c
             })
             .collect();
-        let hits = {
-            let mut h = vec![0u32; s.len()];
-            for c in &seen {
-                for f in c.ones() {
-                    h[f] += 1;
-                }
-            }
-            h
-        };
-        let covered = hits.iter().filter(|&&n| n > 0).count();
+        let hits = pool.visibility.face_hits(&chosen);
+        let covered = s.ones().filter(|&f| hits[f] > 0).count();
         let slack = covered.saturating_sub(required);
         // Faces only pose i sees, and faces only i and j see.
         let unique = |i: usize, j: usize| -> Vec<u32> {

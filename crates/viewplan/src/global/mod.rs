@@ -40,7 +40,6 @@ use crate::error::Error;
 use crate::reachable::ReachableSurface;
 use crate::refine::{PoseOrigin, PosePool};
 use crate::scene::Scene;
-use crate::visibility::VisibilityMatrix;
 
 pub use adaptive_pool::{AimOptions, AimRound};
 pub use column_generation::{GenerationOptions, GenerationRound, LpTarget};
@@ -214,15 +213,15 @@ pub fn optimise(
     // The target, from what the cell can see: the sampled reachable surface and whatever the
     // pool sees beyond it (aimed views, and later generated ones).
     let aim_of = |pool: &PosePool| {
-        let mut seen = pool.visibility.union_all();
-        seen.union_with(&reach.faces);
+        let mut coverable = pool.visibility.union_all();
+        coverable.intersect_with(&s.mask);
+        let mut seen = reach.faces.clone();
         seen.intersect_with(&s.mask);
+        seen.union_with(&coverable);
         let target = cover_opts
             .coverage_target
             .or(opts.coverage_target)
             .unwrap_or_else(|| auto_target(seen.count() as f64 / s.count as f64));
-        let mut coverable = pool.visibility.union_all();
-        coverable.intersect_with(&s.mask);
         (target, cover::required_faces(target, s.count, coverable.count()))
     };
     let (mut target, mut required) = aim_of(&pool);
@@ -425,11 +424,7 @@ fn exact_cover(
 /// reported it optimal on the built-in gear although a cover of 25 exists against its 29;
 /// from greedy's it finds the 25.)
 fn cover_over(pool: &PosePool, active: &[usize], inspectable: BitSet, opts: &CoverOptions) -> CoverSolution {
-    let columns = active
-        .iter()
-        .map(|&k| pool.visibility.column(k).clone())
-        .collect();
-    let m = VisibilityMatrix::from_columns(pool.visibility.face_count(), columns);
+    let m = pool.visibility.restricted_to(active);
     let mut sol = cover::solve(&m, &inspectable, opts);
     let map = |v: &mut Vec<usize>| {
         for k in v.iter_mut() {

@@ -79,6 +79,12 @@ impl VisibilityMatrix {
         hits
     }
 
+    /// The matrix of the poses `subset` only, in that order.
+    pub fn restricted_to(&self, subset: &[usize]) -> VisibilityMatrix {
+        let columns = subset.iter().map(|&j| self.columns[j].clone()).collect();
+        VisibilityMatrix::from_columns(self.faces, columns)
+    }
+
     /// Every pose's index, for the whole-matrix forms of [`union`](Self::union) and
     /// [`face_hits`](Self::face_hits).
     pub fn all_poses(&self) -> Vec<usize> {
