@@ -1,17 +1,52 @@
 //! Plans that must not change: `viewplan plan … --seed 0 --method bo` on the built-in gear and
-//! on the Table I manifest objects, recorded before the code was split into the workspace
-//! (`tests/fixtures/plans_before_split.json`), must give bit-identical joint values, pose order
-//! and coverage.
+//! on the Table I manifest objects, recorded in `tests/fixtures/plans_before_split.json`, must
+//! give bit-identical joint values, pose order and coverage.
+//!
+//! First recorded before the code was split into the workspace (e92447c); re-recorded once
+//! since, when the shadow-segment test became exact (the f32 BVH had called a handful of
+//! clear segments blocked — 2 face-pose pairs in 4 050 gear configurations — which moved one
+//! BO pose of the gear). To re-record after a change that is meant to alter plans, run
+//! `VIEWPLAN_RECORD_PLANS=1 cargo test --release --test plans_as_before -- --include-ignored`
+//! and say why in the commit.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use serde_json::Value;
 
+const FIXTURE: &str = "tests/fixtures/plans_before_split.json";
+
 fn fixture(name: &str) -> Value {
     let text = include_str!("fixtures/plans_before_split.json");
     let all: Value = serde_json::from_str(text).unwrap();
     all["plans"][name].clone()
+}
+
+/// With `VIEWPLAN_RECORD_PLANS=1`: writes `plan` as the record of `name` (in the source tree,
+/// not the copy compiled into this test).
+fn record(name: &str, plan: &Value) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(FIXTURE);
+    let mut all: Value = serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
+    let poses: Vec<Value> = plan["poses"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| serde_json::json!({"pool_index": p["pool_index"], "q": p["q"]}))
+        .collect();
+    all["plans"][name] = serde_json::json!({
+        "mesh_sha256": plan["inputs"]["mesh"]["sha256"],
+        "ipcs": plan["totals"]["ipcs"],
+        "ofips": plan["totals"]["ofips"],
+        "coverage": plan["totals"]["coverage"],
+        "poses": poses,
+    });
+    // One-space indents, as the first record was written.
+    let mut text = Vec::new();
+    let formatter = serde_json::ser::PrettyFormatter::with_indent(b" ");
+    let mut ser = serde_json::Serializer::with_formatter(&mut text, formatter);
+    serde::Serialize::serialize(&all, &mut ser).unwrap();
+    text.push(b'\n');
+    std::fs::write(&path, text).unwrap();
 }
 
 /// `relative` in `../shared` beside the repository; these tests are `#[ignore]`d without it.
@@ -39,6 +74,10 @@ fn assert_same_plan(name: &str, args: &[&str]) {
         String::from_utf8_lossy(&o.stderr)
     );
     let doc: Value = serde_json::from_slice(&std::fs::read(out.join("plan.json")).unwrap()).unwrap();
+    if std::env::var_os("VIEWPLAN_RECORD_PLANS").is_some() {
+        record(name, &doc);
+        return;
+    }
     let want = fixture(name);
     assert_eq!(
         doc["inputs"]["mesh"]["sha256"], want["mesh_sha256"],

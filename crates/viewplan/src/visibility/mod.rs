@@ -15,9 +15,13 @@ pub mod coverage;
 pub mod matrix;
 pub mod occluder;
 pub mod predicate;
+pub mod segment_bvh;
+pub mod segment_triangle;
 
 pub use bvh::TriangleBvh;
 pub use coverage::{Coverage, InspectableSet};
 pub use matrix::VisibilityMatrix;
 pub use occluder::{Occluder, OccluderShape};
 pub use predicate::Visibility;
+pub use segment_bvh::SegmentMesh;
+pub use segment_triangle::ShadowMesh;

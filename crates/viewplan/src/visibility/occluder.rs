@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use nalgebra::{Point3, Vector3};
 
-use super::bvh::TriangleBvh;
+use super::segment_bvh::SegmentMesh;
 use crate::geometry::Pose;
 use crate::mesh::MeshError;
 use crate::shape::{Shape, ShapeMesh};
@@ -21,8 +21,8 @@ pub enum OccluderShape {
     Cylinder { radius: f64, half_height: f64 },
     /// A solid sphere about the origin.
     Sphere { radius: f64 },
-    /// A triangle mesh with its own BVH.
-    Mesh(TriangleBvh),
+    /// A triangle mesh with its own BVH (exact segment test).
+    Mesh(Box<SegmentMesh>),
 }
 
 impl OccluderShape {
@@ -40,7 +40,7 @@ impl OccluderShape {
             Shape::Sphere { radius } => OccluderShape::Sphere { radius: *radius },
             Shape::Mesh { path, scale } => {
                 let m = ShapeMesh::or_load(mesh, path, scale)?;
-                OccluderShape::Mesh(TriangleBvh::new(&m.corners()))
+                OccluderShape::Mesh(Box::new(SegmentMesh::new(&m.corners())))
             }
         })
     }
@@ -61,7 +61,11 @@ impl Occluder {
     /// A surface (e.g. an extra occluder mesh, already in the object frame) as an occluder.
     pub fn of_surface(surface: &Surface) -> Self {
         Occluder::new(
-            Arc::new(OccluderShape::Mesh(TriangleBvh::of_surface(surface))),
+            Arc::new(OccluderShape::Mesh(Box::new(SegmentMesh::new(
+                &(0..surface.face_count())
+                    .map(|i| surface.triangle(i))
+                    .collect::<Vec<_>>(),
+            )))),
             Pose::identity(),
         )
     }
@@ -97,7 +101,7 @@ impl Occluder {
                 let qc = a.coords.norm_squared() - radius * radius;
                 interval_overlaps_quadratic(qa, qb, qc, 0.0, 1.0)
             }
-            OccluderShape::Mesh(bvh) => !bvh.segment_clear(&a, &b),
+            OccluderShape::Mesh(mesh) => !mesh.segment_clear(&a, &b),
         }
     }
 }

@@ -4,12 +4,16 @@
 //! them cast shadow segments: one to the camera centre, then (if clear) one to the projector
 //! centre, starting at `p_i + ε·n_i` with `ε = 1e-4 ×` the part's bounding-box diagonal.
 
+use std::sync::OnceLock;
+
 use nalgebra::{Point3, Vector3};
 use rayon::prelude::*;
 
 use super::bvh::TriangleBvh;
 use super::matrix::VisibilityMatrix;
 use super::occluder::Occluder;
+use super::segment_bvh::SegmentMesh;
+use super::segment_triangle::{ShadowMesh, P3};
 use crate::bitset::BitSet;
 use crate::geometry::Pose;
 use crate::sensor::Sensor;
@@ -26,7 +30,11 @@ struct Cone {
 
 /// The visibility predicate for one part and one sensor.
 pub struct Visibility {
-    bvh: TriangleBvh,
+    /// The part's triangles for the exact shadow-segment test (condition 4).
+    shadow: SegmentMesh,
+    /// For rendering rays only (closest hits, f32); built on first use.
+    render_bvh: OnceLock<TriangleBvh>,
+    corners: Vec<[Point3<f64>; 3]>,
     centroids: Vec<Point3<f64>>,
     normals: Vec<Vector3<f64>>,
     eps: f64,
@@ -35,8 +43,13 @@ pub struct Visibility {
     cos_max: f64,
 }
 
+#[inline]
+fn p3(p: &Point3<f64>) -> P3 {
+    [p.x, p.y, p.z]
+}
+
 impl Visibility {
-    /// Builds the BVH of the part and precomputes the sensor's constants.
+    /// Prepares the part's triangles and precomputes the sensor's constants.
     pub fn new(surface: &Surface, sensor: &Sensor) -> Self {
         let camera = Cone {
             tan_x: (0.5 * sensor.camera.fov[0]).tan(),
@@ -56,7 +69,12 @@ impl Visibility {
             )
         });
         Visibility {
-            bvh: TriangleBvh::of_surface(surface),
+            shadow: SegmentMesh::of(ShadowMesh::indexed(
+                surface.vertices.iter().map(p3).collect(),
+                surface.triangles.clone(),
+            )),
+            render_bvh: OnceLock::new(),
+            corners: (0..surface.face_count()).map(|i| surface.triangle(i)).collect(),
             centroids: surface.centroids.clone(),
             normals: surface.normals.clone(),
             eps: 1e-4 * surface.diagonal(),
@@ -70,9 +88,9 @@ impl Visibility {
         self.centroids.len()
     }
 
-    /// The part's BVH (for rendering).
+    /// The part's BVH for rendering rays (built on first use).
     pub fn bvh(&self) -> &TriangleBvh {
-        &self.bvh
+        self.render_bvh.get_or_init(|| TriangleBvh::new(&self.corners))
     }
 
     /// Conditions 1–3 for one device (camera or projector) at pose `device_in_object`
@@ -97,9 +115,23 @@ impl Visibility {
         n.dot(&u) >= self.cos_max * u.norm()
     }
 
+    /// Conditions 1–3 for the camera and the projector.
+    #[inline]
+    fn in_cones(&self, ctx: &PoseContext, p: &Point3<f64>, n: &Vector3<f64>) -> bool {
+        if !self.in_cone(&self.camera, &ctx.to_camera, &ctx.camera_centre, p, n) {
+            return false;
+        }
+        match (&self.projector, &ctx.projector) {
+            (Some((cone, _)), Some(d)) => self.in_cone(cone, &d.to_device, &d.centre, p, n),
+            _ => true,
+        }
+    }
+
+    /// Condition 4 for one segment: clear of the part (exact, see `segment_triangle`) and of
+    /// the occluders.
     #[inline]
     fn clear(&self, from: &Point3<f64>, to: &Point3<f64>, occluders: &[Occluder]) -> bool {
-        self.bvh.segment_clear(from, to) && !occluders.iter().any(|o| o.blocks(from, to))
+        self.shadow.segment_clear(from, to) && !occluders.iter().any(|o| o.blocks(from, to))
     }
 
     /// The visibility predicate (conditions 1–5) for a point `p` with unit normal `n` on the
@@ -126,12 +158,13 @@ impl Visibility {
         let ctx = PoseContext::new(self, camera_in_object);
         let start = self.centroids[face] + self.normals[face] * self.eps;
         let mut centres = vec![ctx.camera_centre];
-        centres.extend(ctx.projector.as_ref().map(|(_, c)| *c));
+        centres.extend(ctx.projector.as_ref().map(|d| d.centre));
         occluders
             .iter()
             .position(|o| centres.iter().any(|c| o.blocks(c, &start)))
     }
 
+    /// The predicate for one point, its segments tested one at a time.
     #[inline]
     fn visible_with(
         &self,
@@ -140,24 +173,15 @@ impl Visibility {
         n: &Vector3<f64>,
         occluders: &[Occluder],
     ) -> bool {
-        if !self.in_cone(&self.camera, &ctx.to_camera, &ctx.camera_centre, p, n) {
+        if !self.in_cones(ctx, p, n) {
             return false;
-        }
-        if let (Some((cone, _)), Some((to_p, centre))) = (&self.projector, &ctx.projector) {
-            if !self.in_cone(cone, to_p, centre, p, n) {
-                return false;
-            }
         }
         let start = p + n * self.eps;
-        if !self.clear(&ctx.camera_centre, &start, occluders) {
-            return false;
-        }
-        if let Some((_, centre)) = &ctx.projector {
-            if !self.clear(centre, &start, occluders) {
-                return false;
-            }
-        }
-        true
+        self.clear(&ctx.camera_centre, &start, occluders)
+            && ctx
+                .projector
+                .as_ref()
+                .is_none_or(|d| self.clear(&d.centre, &start, occluders))
     }
 
     /// The faces of `faces` (indices, in the order given) that pass the predicate.
@@ -178,7 +202,7 @@ impl Visibility {
     pub fn column(&self, camera_in_object: &Pose, occluders: &[Occluder]) -> BitSet {
         let ctx = PoseContext::new(self, camera_in_object);
         let mut col = BitSet::new(self.face_count());
-        for i in self.visible_faces(&ctx, self.bvh.leaf_order(), occluders) {
+        for i in self.visible_faces(&ctx, self.shadow.leaf_order(), occluders) {
             col.set(i);
         }
         col
@@ -188,7 +212,7 @@ impl Visibility {
     /// one pose at a time (refinement), where parallelism over poses is not available.
     pub fn column_parallel(&self, camera_in_object: &Pose, occluders: &[Occluder]) -> BitSet {
         let ctx = PoseContext::new(self, camera_in_object);
-        let order = self.bvh.leaf_order();
+        let order = self.shadow.leaf_order();
         let chunk = order.len().div_ceil(32).max(256);
         let seen: Vec<Vec<usize>> = order
             .par_chunks(chunk)
@@ -221,18 +245,27 @@ impl Visibility {
     }
 }
 
+/// A device (the projector) placed for one pose.
+struct PlacedDevice {
+    to_device: Pose,
+    centre: Point3<f64>,
+}
+
 /// Per-pose constants: the camera (and projector) centre and inverse pose.
 struct PoseContext {
     to_camera: Pose,
     camera_centre: Point3<f64>,
-    projector: Option<(Pose, Point3<f64>)>,
+    projector: Option<PlacedDevice>,
 }
 
 impl PoseContext {
     fn new(vis: &Visibility, camera_in_object: &Pose) -> Self {
         let projector = vis.projector.as_ref().map(|(_, h_c_p)| {
             let h_o_p = camera_in_object * h_c_p;
-            (h_o_p.inverse(), Point3::from(h_o_p.translation.vector))
+            PlacedDevice {
+                to_device: h_o_p.inverse(),
+                centre: Point3::from(h_o_p.translation.vector),
+            }
         });
         PoseContext {
             to_camera: camera_in_object.inverse(),
@@ -311,11 +344,11 @@ mod tests {
         assert_eq!(vis.column(&pose, &[aside]).count(), 2);
         // The same with a mesh plate (two triangles) instead of an analytic box.
         let q = |x: f64, y: f64| Point3::new(x, y, 0.3);
-        let mesh = TriangleBvh::new(&[
+        let mesh = crate::visibility::segment_bvh::SegmentMesh::new(&[
             [q(-0.1, -0.1), q(0.1, -0.1), q(0.1, 0.1)],
             [q(-0.1, -0.1), q(0.1, 0.1), q(-0.1, 0.1)],
         ]);
-        let m = Arc::new(OccluderShape::Mesh(mesh));
+        let m = Arc::new(OccluderShape::Mesh(Box::new(mesh)));
         assert_eq!(
             vis.column(&pose, &[Occluder::new(m.clone(), Pose::identity())])
                 .count(),
@@ -411,6 +444,55 @@ mod tests {
             let expect: Vec<usize> = some.iter().map(|&i| i as usize).filter(|&i| col.get(i)).collect();
             assert_eq!(vis.visible_among(&some, &p, &[]), expect);
         }
+    }
+
+    /// The predicate with every shadow segment tested against every triangle (the reference).
+    fn brute_force_column(s: &Surface, sensor: &Sensor, pose: &Pose) -> Vec<usize> {
+        let vis = Visibility::new(s, sensor);
+        let ctx = PoseContext::new(&vis, pose);
+        let mesh = ShadowMesh::indexed(s.vertices.iter().map(p3).collect(), s.triangles.clone());
+        let mut centres = vec![ctx.camera_centre];
+        centres.extend(ctx.projector.as_ref().map(|d| d.centre));
+        (0..s.face_count())
+            .filter(|&i| {
+                vis.in_cones(&ctx, &s.centroids[i], &s.normals[i]) && {
+                    let start = p3(&(s.centroids[i] + s.normals[i] * vis.eps));
+                    centres
+                        .iter()
+                        .all(|c| mesh.segment_clear_brute_force(&start, &p3(c)))
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn columns_equal_the_brute_force_predicate() {
+        // Parts with deep occlusion (a bracket's inner corner, teeth, a ring's inner faces),
+        // poses all round and close in (faces near the image borders and the near plane):
+        // every path — the column, the two-thread column, a few faces at a time — gives the
+        // brute-force column bit for bit.
+        let sensor = Sensor::default();
+        let mut occluded = 0;
+        for name in ["bracket", "gear", "hirth"] {
+            let s = example_surface(name);
+            let vis = Visibility::new(&s, &sensor);
+            let all: Vec<u32> = (0..s.face_count() as u32).collect();
+            let mut poses = sphere_poses(s.bbox_center(), 0.5, 8);
+            poses.extend(sphere_poses(s.bbox_center(), 0.37, 4));
+            for pose in &poses {
+                let want = brute_force_column(&s, &sensor, pose);
+                let col = vis.column(pose, &[]);
+                assert_eq!(seen(&col), want, "{name}: column");
+                assert_eq!(col, vis.column_parallel(pose, &[]), "{name}: two threads");
+                assert_eq!(vis.visible_among(&all, pose, &[]), want, "{name}: per segment");
+                let ctx = PoseContext::new(&vis, pose);
+                let in_cones = (0..s.face_count())
+                    .filter(|&i| vis.in_cones(&ctx, &s.centroids[i], &s.normals[i]))
+                    .count();
+                occluded += in_cones - want.len();
+            }
+        }
+        assert!(occluded > 500, "shadows exercised: {occluded}");
     }
 
     #[test]

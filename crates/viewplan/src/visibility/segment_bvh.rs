@@ -1,0 +1,232 @@
+//! Shadow segments through a BVH (design §3, condition 4), exactly: `obvhs`'s compressed-wide
+//! BVH (CWBVH, the fastest CPU traverser measured for this project) only proposes triangles,
+//! and the exact test of `segment_triangle` decides. So the answer is the brute-force answer
+//! bit for bit, whatever the traversal order or the thread count.
+//!
+//! The traversal is f32 and was never meant to be conservative, so four things make it so:
+//! - the ray is the segment clipped (in f64) to the mesh's bounding box widened by 1 %, so
+//!   it is never much longer than the mesh (the exact test still gets the whole segment);
+//! - its boxes are built over each triangle's f64 bounding box widened by `WIDEN·(1 + size)`
+//!   (1 µm for a part of a few cm), far above the f32 rounding of the boxes (≈ 6e-8 of a
+//!   coordinate) and of the slab test (≈ 2.4e-7 of the ray's length, at most the widened box's
+//!   diagonal);
+//! - it clamps inverse direction components below f32's epsilon to `1/ε`, which on an axis
+//!   the ray barely moves along would shrink the slab interval: a widening ≥ 2.4e-7 m keeps
+//!   the clamped interval over the whole ray;
+//! - it skips boxes met only within `1e-4` of the ray's origin: the ray starts a little
+//!   before the segment (`LEAD`), so every box the segment meets is met beyond that.
+
+use glam::Vec3A;
+use nalgebra::Point3;
+use obvhs::aabb::Aabb;
+use obvhs::cwbvh::CwBvh;
+use obvhs::ray::Ray;
+
+use super::segment_triangle::{ShadowMesh, P3};
+
+/// The ray starts this fraction of the segment's length before it (obvhs skips boxes before
+/// `t = 1e-4`).
+const LEAD: f32 = 1e-3;
+/// Boxes are widened by `WIDEN · (1 + largest |coordinate|)` metres.
+const WIDEN: f64 = 1e-6;
+/// The ray ends this fraction of its length beyond the segment (f32 rounding of `t`).
+const TRAIL: f32 = 1e-5;
+
+/// A triangle mesh with a CWBVH for exact segment queries.
+#[derive(Clone)]
+pub struct SegmentMesh {
+    mesh: ShadowMesh,
+    bvh: CwBvh,
+    /// The mesh's bounding box widened by 1 % of its size (and the boxes' widening): rays
+    /// are clipped to it.
+    lo: P3,
+    hi: P3,
+}
+
+impl std::fmt::Debug for SegmentMesh {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "SegmentMesh({} triangles)", self.mesh.len())
+    }
+}
+
+impl SegmentMesh {
+    /// A mesh of separate triangles.
+    pub fn new(corners: &[[Point3<f64>; 3]]) -> Self {
+        Self::of(ShadowMesh::new(corners))
+    }
+
+    /// The BVH over a prepared mesh.
+    pub fn of(mesh: ShadowMesh) -> Self {
+        let margin = WIDEN * (1.0 + mesh.extent());
+        let boxes: Vec<Aabb> = (0..mesh.len())
+            .map(|i| {
+                let t = mesh.triangle(i);
+                let lo = [0, 1, 2].map(|k| (t[0][k].min(t[1][k]).min(t[2][k]) - margin) as f32);
+                let hi = [0, 1, 2].map(|k| (t[0][k].max(t[1][k]).max(t[2][k]) + margin) as f32);
+                Aabb::new(Vec3A::from(lo), Vec3A::from(hi))
+            })
+            .collect();
+        let bvh = obvhs::cwbvh::builder::build_cwbvh(
+            &boxes,
+            obvhs::BvhBuildParams::medium_build(),
+            &mut std::time::Duration::default(),
+        );
+        let (mut lo, mut hi) = ([f64::MAX; 3], [f64::MIN; 3]);
+        for v in mesh.vertices() {
+            for k in 0..3 {
+                lo[k] = lo[k].min(v[k]);
+                hi[k] = hi[k].max(v[k]);
+            }
+        }
+        let pad = 0.01 * (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max) + 2.0 * margin;
+        SegmentMesh {
+            mesh,
+            bvh,
+            lo: lo.map(|v| v - pad),
+            hi: hi.map(|v| v + pad),
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.mesh.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.mesh.is_empty()
+    }
+
+    /// Triangle indices in BVH leaf order (spatially coherent: consecutive segments to nearby
+    /// faces traverse the same nodes).
+    pub fn leaf_order(&self) -> &[u32] {
+        &self.bvh.primitive_indices
+    }
+
+    /// True when no triangle meets the closed segment `a–b`.
+    pub fn segment_clear(&self, a: &Point3<f64>, b: &Point3<f64>) -> bool {
+        let (pa, pb): (P3, P3) = ([a.x, a.y, a.z], [b.x, b.y, b.z]);
+        if self.mesh.is_empty() {
+            return true;
+        }
+        let d = b - a;
+        // The part of the segment in the widened bounding box: none, no triangle met.
+        let (mut t0, mut t1) = (0.0f64, 1.0f64);
+        for k in 0..3 {
+            if d[k] == 0.0 {
+                if a[k] < self.lo[k] || a[k] > self.hi[k] {
+                    return true;
+                }
+                continue;
+            }
+            let (u, v) = ((self.lo[k] - a[k]) / d[k], (self.hi[k] - a[k]) / d[k]);
+            t0 = t0.max(u.min(v));
+            t1 = t1.min(u.max(v));
+        }
+        if t0.is_nan() || t1.is_nan() || t0 > t1 {
+            return true;
+        }
+        let (start, end) = (a + d * t0, a + d * t1);
+        let o = Vec3A::new(start.x as f32, start.y as f32, start.z as f32);
+        let e = Vec3A::new(end.x as f32, end.y as f32, end.z as f32);
+        let dir = e - o;
+        let ray = Ray::new(o - dir * LEAD, dir, 0.0, 1.0 + LEAD + TRAIL);
+        let indices = &self.bvh.primitive_indices;
+        self.bvh.ray_traverse_miss(ray, |_, id| {
+            if self.mesh.blocks(indices[id] as usize, &pa, &pb) {
+                0.0
+            } else {
+                f32::INFINITY
+            }
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_support::example_surface;
+    use rand::{Rng, SeedableRng};
+
+    fn gear_mesh() -> (crate::surface::Surface, ShadowMesh) {
+        let s = example_surface("gear");
+        let mesh = ShadowMesh::indexed(
+            s.vertices.iter().map(|p| [p.x, p.y, p.z]).collect(),
+            s.triangles.clone(),
+        );
+        (s, mesh)
+    }
+
+    #[test]
+    fn bvh_equals_brute_force_on_a_part_and_on_axis_aligned_segments() {
+        let (s, mesh) = gear_mesh();
+        let bvh = SegmentMesh::of(mesh.clone());
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let c = s.bbox_center();
+        let mut blocked = 0;
+        for n in 0..3000 {
+            let i = rng.random_range(0..s.face_count());
+            let b = s.centroids[i] + s.normals[i] * 1e-4 * s.diagonal();
+            let mut a = c + nalgebra::Vector3::new(
+                rng.random_range(-0.3..0.3),
+                rng.random_range(-0.3..0.3),
+                rng.random_range(-0.3..0.3),
+            );
+            if n % 3 == 0 {
+                // Axis-aligned: two coordinates shared with the end.
+                let keep = rng.random_range(0..3);
+                for k in 0..3 {
+                    if k != keep {
+                        a[k] = b[k];
+                    }
+                }
+            }
+            let fast = bvh.segment_clear(&a, &b);
+            let slow = mesh.segment_clear_brute_force(&[a.x, a.y, a.z], &[b.x, b.y, b.z]);
+            assert_eq!(fast, slow, "{a:?} -> {b:?}");
+            blocked += usize::from(!fast);
+        }
+        assert!(blocked > 300 && blocked < 2700, "both outcomes: {blocked}");
+    }
+
+    #[test]
+    fn segments_in_a_face_plane_touching_corners_and_starting_on_the_mesh() {
+        // The gear's flat top and bottom: segments lying exactly in their plane (the
+        // coplanar case, where f32 traversals lose the boxes of zero thickness), segments
+        // ending on corners, and very short ones starting on a triangle.
+        let (s, mesh) = gear_mesh();
+        let bvh = SegmentMesh::of(mesh.clone());
+        let top = s.bbox_max.z;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        let mut met = 0;
+        let mut check = |a: Point3<f64>, b: Point3<f64>| {
+            let want = mesh.segment_clear_brute_force(&[a.x, a.y, a.z], &[b.x, b.y, b.z]);
+            assert_eq!(bvh.segment_clear(&a, &b), want, "{a:?} -> {b:?}");
+            met += usize::from(!want);
+        };
+        for _ in 0..400 {
+            let x = rng.random_range(-0.06..0.06);
+            let y = rng.random_range(-0.06..0.06);
+            check(Point3::new(x, y, top), Point3::new(x + 0.3, y - 0.2, top));
+            check(Point3::new(x, y, top + 1e-9), Point3::new(-x, 0.4, top + 1e-9));
+        }
+        for v in mesh.vertices().iter().step_by(13) {
+            let v = Point3::new(v[0], v[1], v[2]);
+            check(Point3::new(0.3, -0.2, 0.4), v);
+            check(v, v + nalgebra::Vector3::new(1e-7, 0.0, 1e-7));
+        }
+        assert!(met > 400, "segments meet the mesh: {met}");
+    }
+
+    #[test]
+    fn long_segments_from_far_away() {
+        let (s, mesh) = gear_mesh();
+        let bvh = SegmentMesh::of(mesh.clone());
+        let far = Point3::new(3.0, -2.0, 40.0);
+        for i in (0..s.face_count()).step_by(97) {
+            let b = s.centroids[i] + s.normals[i] * 1e-5;
+            assert_eq!(
+                bvh.segment_clear(&far, &b),
+                mesh.segment_clear_brute_force(&[far.x, far.y, far.z], &[b.x, b.y, b.z])
+            );
+        }
+    }
+}
