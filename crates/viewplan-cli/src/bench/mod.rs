@@ -75,6 +75,11 @@ pub enum BenchCommand {
         /// Repeats per timing (the best is kept).
         #[arg(long, default_value_t = 3)]
         repeats: usize,
+        /// Also time how the matrix scales: the built-in dense body at 82 k, 328 k and 1.3 M
+        /// faces × this many poses, on all threads, with peak memory (1.3 M × 1000 takes
+        /// minutes).
+        #[arg(long)]
+        scale: Option<usize>,
     },
 }
 
@@ -132,10 +137,19 @@ pub fn run(cmd: &BenchCommand) -> Result<()> {
             poses,
             threads,
             repeats,
+            scale,
         } => {
             let surface = data::rabbit_or_blob()?;
             let r = visibility::visibility(&surface, &Sensor::default(), poses, threads, *repeats);
             visibility::print(&r);
+            if let Some(n) = scale {
+                if *n == 0 {
+                    bail!("--scale needs at least one pose");
+                }
+                drop(surface);
+                let rows = visibility::scale(&Sensor::default(), &[6, 7, 8], *n)?;
+                visibility::print_scale(&rows);
+            }
             Ok(())
         }
     }

@@ -113,12 +113,19 @@ pub fn run(args: &PlanArgs) -> Result<()> {
             }
         );
     }
+    let lp = match c.working_set {
+        Some(w) if !w.lp_converged => format!("{:.2} (Farley's, pricing unfinished)", c.lp_bound),
+        _ => format!("{:.2}", c.lp_bound),
+    };
     println!(
-        "set cover: {:?}, LP bound {:.2}, gap {:.2} % (greedy: {} poses)",
+        "set cover: {:?}, LP bound {lp}, gap {:.2} % (greedy: {} poses){}",
         c.status,
-        c.lp_bound,
         100.0 * c.gap,
-        c.greedy.len()
+        c.greedy.len(),
+        c.working_set.map_or(String::new(), |w| format!(
+            "; the pool sifted to {} poses in {} LP rounds",
+            w.poses, w.rounds
+        ))
     );
     println!(
         "tour: {:.1} s (given order {:.1} s)",

@@ -9,6 +9,7 @@ pub mod face_prices;
 pub mod greedy;
 pub mod ilp;
 pub mod reduce;
+pub mod sifting;
 
 use std::time::Instant;
 
@@ -20,6 +21,7 @@ use crate::visibility::VisibilityMatrix;
 
 pub use face_prices::{face_prices, FacePrices};
 pub use greedy::{greedy, greedy_weighted};
+pub use sifting::{WorkingSet, SIFTING_POOL};
 
 /// Options of [`solve`].
 #[derive(Clone, Copy, Debug)]
@@ -56,6 +58,9 @@ pub enum CoverStatus {
     GreedyFallback,
     /// Greedy only, as asked.
     Greedy,
+    /// A pool too large for one ILP (see `sifting`): the ILP's cover over the LP's working
+    /// set, against the LP bound of the whole pool (see the gap).
+    WorkingSet,
     /// Nothing to cover.
     Empty,
 }
@@ -82,6 +87,9 @@ pub struct CoverSolution {
     pub unique_rows: usize,
     /// Rows after dropping dominated ones (what HiGHS solved).
     pub reduced_rows: usize,
+    /// For a pool covered by sifting: its working set (absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub working_set: Option<WorkingSet>,
     pub seconds: f64,
 }
 
@@ -99,6 +107,7 @@ impl CoverSolution {
             rows,
             unique_rows,
             reduced_rows,
+            working_set: None,
             seconds: 0.0,
         }
     }
@@ -144,7 +153,24 @@ pub(crate) fn rows_of(matrix: &VisibilityMatrix, faces: &[usize]) -> Vec<BitSet>
 }
 
 /// Solves the set cover of the inspectable faces (`inspectable`) by the poses of `matrix`.
+/// Partial covers of pools above [`SIFTING_POOL`] poses go through [`sifting`].
 pub fn solve(matrix: &VisibilityMatrix, inspectable: &BitSet, opts: &CoverOptions) -> CoverSolution {
+    match opts.coverage_target {
+        Some(target) if opts.exact && matrix.pose_count() > SIFTING_POOL => {
+            sifting::solve_sifted(matrix, inspectable, target, opts)
+        }
+        _ => solve_directly(matrix, inspectable, opts, true),
+    }
+}
+
+/// [`solve`] with one model over every pose; `with_lp_bound` false skips the partial cover's
+/// LP (when the caller has a better bound).
+pub(crate) fn solve_directly(
+    matrix: &VisibilityMatrix,
+    inspectable: &BitSet,
+    opts: &CoverOptions,
+    with_lp_bound: bool,
+) -> CoverSolution {
     let t0 = Instant::now();
     let n = matrix.pose_count();
     let seen = matrix.union_all();
@@ -167,7 +193,7 @@ pub fn solve(matrix: &VisibilityMatrix, inspectable: &BitSet, opts: &CoverOption
     match opts.coverage_target {
         Some(target) => {
             let required = required_faces(target, inspectable.count(), faces.len());
-            solve_partial(&unique, &weights, required, model, opts)
+            solve_partial(&unique, &weights, required, model, opts, with_lp_bound)
         }
         None => solve_full(unique, model, opts),
     }
@@ -222,6 +248,7 @@ fn solve_partial(
     required: usize,
     model: Model,
     opts: &CoverOptions,
+    with_lp_bound: bool,
 ) -> CoverSolution {
     let (n, t0) = (model.poses, model.t0);
     let greedy_cover = greedy_weighted(unique, weights, n, required);
@@ -231,9 +258,11 @@ fn solve_partial(
         return sol;
     }
     let remaining = || (opts.time_limit - t0.elapsed().as_secs_f64()).max(1.0);
-    sol.lp_bound = ilp::partial_cover(unique, weights, required, n, ilp::Solve::lp(remaining()))
-        .map(|o| o.dual_bound)
-        .unwrap_or(0.0);
+    if with_lp_bound {
+        sol.lp_bound = ilp::partial_cover(unique, weights, required, n, ilp::Solve::lp(remaining()))
+            .map(|o| o.dual_bound)
+            .unwrap_or(0.0);
+    }
     let weight_of = |chosen: &[usize]| -> usize {
         unique
             .iter()

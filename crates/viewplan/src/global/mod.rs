@@ -422,10 +422,11 @@ fn exact_cover(
 /// The exact partial cover over the poses `active` of `pool`, with its indices mapped back
 /// to the pool. (Not warm-started from the start cover: with that incumbent HiGHS 1.x
 /// reported it optimal on the built-in gear although a cover of 25 exists against its 29;
-/// from greedy's it finds the 25.)
+/// from greedy's it finds the 25.) One model over `active`, never sifted: column generation
+/// has already priced the pool.
 fn cover_over(pool: &PosePool, active: &[usize], inspectable: BitSet, opts: &CoverOptions) -> CoverSolution {
     let m = pool.visibility.restricted_to(active);
-    let mut sol = cover::solve(&m, &inspectable, opts);
+    let mut sol = cover::solve_directly(&m, &inspectable, opts, true);
     let map = |v: &mut Vec<usize>| {
         for k in v.iter_mut() {
             *k = active[*k];

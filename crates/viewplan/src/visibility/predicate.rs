@@ -34,7 +34,6 @@ pub struct Visibility {
     shadow: SegmentMesh,
     /// For rendering rays only (closest hits, f32); built on first use.
     render_bvh: OnceLock<TriangleBvh>,
-    corners: Vec<[Point3<f64>; 3]>,
     centroids: Vec<Point3<f64>>,
     normals: Vec<Vector3<f64>>,
     eps: f64,
@@ -74,7 +73,6 @@ impl Visibility {
                 surface.triangles.clone(),
             )),
             render_bvh: OnceLock::new(),
-            corners: (0..surface.face_count()).map(|i| surface.triangle(i)).collect(),
             centroids: surface.centroids.clone(),
             normals: surface.normals.clone(),
             eps: 1e-4 * surface.diagonal(),
@@ -90,7 +88,12 @@ impl Visibility {
 
     /// The part's BVH for rendering rays (built on first use).
     pub fn bvh(&self) -> &TriangleBvh {
-        self.render_bvh.get_or_init(|| TriangleBvh::new(&self.corners))
+        self.render_bvh.get_or_init(|| {
+            let corners: Vec<[Point3<f64>; 3]> = (0..self.shadow.len())
+                .map(|i| self.shadow.triangle(i).map(Point3::from))
+                .collect();
+            TriangleBvh::new(&corners)
+        })
     }
 
     /// Conditions 1–3 for one device (camera or projector) at pose `device_in_object`

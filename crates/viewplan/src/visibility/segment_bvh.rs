@@ -72,7 +72,7 @@ impl SegmentMesh {
             &mut std::time::Duration::default(),
         );
         let (mut lo, mut hi) = ([f64::MAX; 3], [f64::MIN; 3]);
-        for v in mesh.vertices() {
+        for v in mesh.triangles().iter().flatten() {
             for k in 0..3 {
                 lo[k] = lo[k].min(v[k]);
                 hi[k] = hi[k].max(v[k]);
@@ -93,6 +93,11 @@ impl SegmentMesh {
 
     pub fn is_empty(&self) -> bool {
         self.mesh.is_empty()
+    }
+
+    /// The corners of triangle `i`.
+    pub fn triangle(&self, i: usize) -> &[P3; 3] {
+        self.mesh.triangle(i)
     }
 
     /// Triangle indices in BVH leaf order (spatially coherent: consecutive segments to nearby
@@ -208,7 +213,7 @@ mod tests {
             check(Point3::new(x, y, top), Point3::new(x + 0.3, y - 0.2, top));
             check(Point3::new(x, y, top + 1e-9), Point3::new(-x, 0.4, top + 1e-9));
         }
-        for v in mesh.vertices().iter().step_by(13) {
+        for v in mesh.triangles().iter().flatten().step_by(13) {
             let v = Point3::new(v[0], v[1], v[2]);
             check(Point3::new(0.3, -0.2, 0.4), v);
             check(v, v + nalgebra::Vector3::new(1e-7, 0.0, 1e-7));

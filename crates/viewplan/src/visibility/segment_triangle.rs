@@ -191,10 +191,6 @@ impl TrianglePlane {
 /// triangle's certified plane.
 #[derive(Clone, Debug)]
 pub struct ShadowMesh {
-    /// Shared corners and each triangle's corner indices (for per-pose projection, once per
-    /// corner rather than once per triangle).
-    vertices: Vec<P3>,
-    indices: Vec<[u32; 3]>,
     triangles: Vec<[P3; 3]>,
     planes: Vec<TrianglePlane>,
     /// Largest |coordinate| of any corner, for rounding margins.
@@ -204,33 +200,31 @@ pub struct ShadowMesh {
 impl ShadowMesh {
     /// A mesh of separate triangles.
     pub fn new(corners: &[[Point3<f64>; 3]]) -> Self {
-        let vertices: Vec<P3> = corners.iter().flatten().map(|p| [p.x, p.y, p.z]).collect();
-        let indices = (0..corners.len() as u32)
-            .map(|i| [3 * i, 3 * i + 1, 3 * i + 2])
-            .collect();
-        Self::indexed(vertices, indices)
+        Self::of_triangles(corners.iter().map(|c| c.map(|p| [p.x, p.y, p.z])).collect())
     }
 
     /// A mesh of shared corners and triangles indexing them (as a `Surface` holds it).
     pub fn indexed(vertices: Vec<P3>, indices: Vec<[u32; 3]>) -> Self {
-        let triangles: Vec<[P3; 3]> = indices.iter().map(|t| t.map(|v| vertices[v as usize])).collect();
+        Self::of_triangles(indices.iter().map(|t| t.map(|v| vertices[v as usize])).collect())
+    }
+
+    fn of_triangles(triangles: Vec<[P3; 3]>) -> Self {
         let planes = triangles.iter().map(TrianglePlane::of).collect();
-        let extent = vertices.iter().flatten().fold(0.0f64, |m, c| m.max(c.abs()));
+        let extent = triangles
+            .iter()
+            .flatten()
+            .flatten()
+            .fold(0.0f64, |m, c| m.max(c.abs()));
         ShadowMesh {
-            vertices,
-            indices,
             triangles,
             planes,
             extent,
         }
     }
 
-    pub fn vertices(&self) -> &[P3] {
-        &self.vertices
-    }
-
-    pub fn indices(&self) -> &[[u32; 3]] {
-        &self.indices
+    /// Every triangle's corners.
+    pub fn triangles(&self) -> &[[P3; 3]] {
+        &self.triangles
     }
 
     pub fn extent(&self) -> f64 {

@@ -1,0 +1,310 @@
+//! The partial cover of a large pool (design §7) by sifting: the LP is solved over a working
+//! set of poses — the greedy cover and the poses that see most — and every other pose is
+//! priced with the faces' dual prices ([`super::face_prices`]); poses of negative reduced cost
+//! join the working set and the LP is solved again, until none is left. The last LP is then
+//! the LP optimum of the whole pool (its duals are feasible for every pose). Before that,
+//! each round still gives a bound (Farley's): with `ρ` the highest price of any pose, the
+//! duals divided by `ρ` are feasible for every pose (the constraints on the faces' `y_r` are
+//! homogeneous, those on the poses' `x_j` read `price ≤ 1`), so `LP / ρ` bounds every cover of
+//! the pool. The ILP is solved over the final working set, where merged rows (faces the
+//! working set's poses see alike) keep it small.
+//!
+//! Without this, the 69 000-face rabbit with 20 000 poses took 327 s against a 150 s limit in
+//! greedy's per-pose row lists (GBs of indices) and an ILP HiGHS could not set up, and gave no
+//! bound. Every step here counts against `--cover-time-limit`.
+
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use super::face_prices::face_prices;
+use super::{required_faces, solve_directly, CoverOptions, CoverSolution, CoverStatus};
+use crate::bitset::BitSet;
+use crate::visibility::VisibilityMatrix;
+
+/// Pools with more poses than this are covered by sifting (below it the whole LP is quick).
+pub const SIFTING_POOL: usize = 2000;
+/// Besides the greedy cover, the working set starts with this many of the poses that see the
+/// most wanted faces.
+const START_POSES: usize = 200;
+/// Poses added per round, at most (the most negative reduced costs first).
+const ADD_PER_ROUND: usize = 100;
+/// Share of the time limit the LP rounds may take; the ILP gets the rest.
+const SIFTING_SHARE: f64 = 0.4;
+
+/// Greedy partial cover straight from the columns (the same choice as the row-wise greedy on
+/// merged rows: the pose that sees most wanted faces not yet seen, the lowest index on ties),
+/// until `required` faces are seen or no pose adds any.
+pub(super) fn greedy_columns(matrix: &VisibilityMatrix, wanted: &BitSet, required: usize) -> Vec<usize> {
+    let mut left = wanted.clone();
+    let mut have = 0;
+    let mut chosen = Vec::new();
+    while have < required {
+        let (best, gain) = (0..matrix.pose_count())
+            .into_par_iter()
+            .map(|j| (j, matrix.column(j).count_and(&left)))
+            .reduce(
+                || (usize::MAX, 0),
+                |a, b| {
+                    if b.1 > a.1 || (b.1 == a.1 && b.0 < a.0) {
+                        b
+                    } else {
+                        a
+                    }
+                },
+            );
+        if gain == 0 {
+            break;
+        }
+        left.subtract(matrix.column(best));
+        have += gain;
+        chosen.push(best);
+    }
+    chosen
+}
+
+/// The partial cover of `inspectable` reaching `target` by the poses of a large `matrix`.
+pub(super) fn solve_sifted(
+    matrix: &VisibilityMatrix,
+    inspectable: &BitSet,
+    target: f64,
+    opts: &CoverOptions,
+) -> CoverSolution {
+    sift(matrix, inspectable, target, opts, START_POSES)
+}
+
+/// [`solve_sifted`] with `start_poses` of the most-seeing poses in the first working set.
+fn sift(
+    matrix: &VisibilityMatrix,
+    inspectable: &BitSet,
+    target: f64,
+    opts: &CoverOptions,
+    start_poses: usize,
+) -> CoverSolution {
+    let t0 = Instant::now();
+    let left = || (opts.time_limit - t0.elapsed().as_secs_f64()).max(0.1);
+    let n = matrix.pose_count();
+    let seen = matrix.union_all();
+    let mut wanted = inspectable.clone();
+    wanted.intersect_with(&seen);
+    let uncoverable: Vec<usize> = inspectable.ones().filter(|&f| !seen.get(f)).collect();
+    let required = required_faces(target, inspectable.count(), wanted.count());
+    let mut greedy = greedy_columns(matrix, &wanted, required);
+
+    // The working set: greedy's poses, then the poses that see most.
+    let mut in_set = vec![false; n];
+    let mut working: Vec<usize> = greedy.clone();
+    for &j in &greedy {
+        in_set[j] = true;
+    }
+    let mut by_count: Vec<(usize, usize)> = (0..n)
+        .into_par_iter()
+        .map(|j| (matrix.column(j).count_and(&wanted), j))
+        .collect();
+    by_count.sort_unstable_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
+    for &(_, j) in by_count.iter().take(start_poses) {
+        if !in_set[j] {
+            in_set[j] = true;
+            working.push(j);
+        }
+    }
+
+    // Sifting rounds: the LP over the working set, then every other pose priced.
+    let sifting_budget = SIFTING_SHARE * opts.time_limit;
+    let sifting_left = || (sifting_budget - t0.elapsed().as_secs_f64()).max(0.1);
+    let mut lp_bound: Option<f64> = None;
+    let mut converged = false;
+    let mut rounds = 0;
+    while required > 0 && t0.elapsed().as_secs_f64() < sifting_budget {
+        rounds += 1;
+        working.sort_unstable();
+        let sub = matrix.restricted_to(&working);
+        let Some(prices) = face_prices(&sub, inspectable, required, sifting_left()) else {
+            break;
+        };
+        let priced: Vec<(f64, usize)> = (0..n)
+            .into_par_iter()
+            .filter(|&j| !in_set[j])
+            .map(|j| (prices.reduced_cost(matrix.column(j)), j))
+            .collect();
+        // Farley's bound: the highest price of any pose (the working set's are at most 1).
+        let rho = priced.iter().map(|&(d, _)| 1.0 - d).fold(1.0f64, f64::max);
+        let bound = prices.lp_value / rho;
+        lp_bound = Some(lp_bound.map_or(bound, |b: f64| b.max(bound)));
+        let mut negative: Vec<(f64, usize)> = priced.into_iter().filter(|&(d, _)| d < -1e-9).collect();
+        if negative.is_empty() {
+            converged = true;
+            break;
+        }
+        negative.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        for &(_, j) in negative.iter().take(ADD_PER_ROUND) {
+            in_set[j] = true;
+            working.push(j);
+        }
+    }
+    working.sort_unstable();
+
+    // The ILP over the working set, in the time left.
+    let sub = matrix.restricted_to(&working);
+    let sub_opts = CoverOptions {
+        time_limit: left(),
+        coverage_target: Some(target),
+        ..*opts
+    };
+    // Its own LP bound would only bound covers by the working set: skipped.
+    let inner = solve_directly(&sub, inspectable, &sub_opts, false);
+    let mut chosen: Vec<usize> = inner.chosen.iter().map(|&k| working[k]).collect();
+    let ilp_used = !chosen.is_empty() && chosen.len() <= greedy.len();
+    if !ilp_used {
+        chosen = greedy.clone();
+    }
+    chosen.sort_unstable();
+    greedy.sort_unstable();
+    let bound = lp_bound.unwrap_or(0.0);
+    let proven = lp_bound.is_some_and(|b| chosen.len() as f64 <= (b - 1e-6).ceil());
+    let status = if required == 0 {
+        CoverStatus::Empty
+    } else if proven {
+        CoverStatus::Optimal
+    } else if ilp_used {
+        CoverStatus::WorkingSet
+    } else {
+        CoverStatus::GreedyFallback
+    };
+    let k = chosen.len() as f64;
+    let integer_bound = (bound - 1e-6).ceil().max(0.0);
+    CoverSolution {
+        gap: if k > 0.0 {
+            ((k - integer_bound) / k).max(0.0)
+        } else {
+            0.0
+        },
+        chosen,
+        status,
+        lp_bound: bound,
+        dual_bound: bound,
+        greedy,
+        uncoverable,
+        rows: wanted.count(),
+        unique_rows: inner.unique_rows,
+        reduced_rows: inner.reduced_rows,
+        working_set: Some(WorkingSet {
+            poses: working.len(),
+            rounds,
+            lp_converged: converged,
+        }),
+        seconds: t0.elapsed().as_secs_f64(),
+    }
+}
+
+/// What sifting did: the working set's size, the LP rounds, and whether the last LP priced
+/// every pose of the pool at no more than 1 (then the bound is the pool's LP optimum; else it
+/// is Farley's bound from the best round).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct WorkingSet {
+    pub poses: usize,
+    pub rounds: usize,
+    pub lp_converged: bool,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cover::greedy::greedy_weighted;
+    use crate::cover::{reduce, rows_of};
+    use rand::{Rng, SeedableRng};
+
+    fn random_pool(seed: u64, faces: usize, poses: usize) -> VisibilityMatrix {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        // Faces in clusters of 8 seen together (so rows merge), poses seeing a random run
+        // of clusters.
+        let cols = (0..poses)
+            .map(|_| {
+                let a = rng.random_range(0..faces / 8);
+                let len = rng.random_range(1..faces / 16);
+                BitSet::from_indices(faces, (a * 8..((a + len) * 8).min(faces)).collect::<Vec<_>>())
+            })
+            .collect();
+        VisibilityMatrix::from_columns(faces, cols)
+    }
+
+    #[test]
+    fn column_greedy_is_the_row_greedy() {
+        for seed in 0..5 {
+            let m = random_pool(seed, 400, 60);
+            let all = BitSet::from_fn(400, |_| true);
+            let faces: Vec<usize> = m.union_all().ones().collect();
+            let (rows, weights) = reduce::merge_identical(rows_of(&m, &faces));
+            let required = faces.len() * 9 / 10;
+            assert_eq!(
+                greedy_columns(&m, &all, required),
+                greedy_weighted(&rows, &weights, m.pose_count(), required)
+            );
+        }
+    }
+
+    #[test]
+    fn farleys_bound_never_exceeds_the_whole_pools_lp() {
+        // Any working set that reaches the target: its LP value over the highest price of any
+        // pose is at most the LP optimum of the whole pool.
+        for seed in 0..6 {
+            let m = random_pool(seed + 20, 600, 300);
+            let all = BitSet::from_fn(600, |_| true);
+            let coverable = m.union_all().count();
+            let required = required_faces(0.9, 600, coverable);
+            let greedy = greedy_columns(&m, &all, required);
+            let mut working: Vec<usize> = greedy.clone();
+            working.extend((0..40).map(|k| (k * 7 + seed as usize) % 300));
+            working.sort_unstable();
+            working.dedup();
+            let prices = face_prices(&m.restricted_to(&working), &all, required, 30.0).unwrap();
+            let rho = (0..m.pose_count())
+                .map(|j| prices.of_column(m.column(j)))
+                .fold(1.0f64, f64::max);
+            let whole = face_prices(&m, &all, required, 30.0).unwrap();
+            assert!(
+                prices.lp_value / rho <= whole.lp_value + 1e-7,
+                "seed {seed}: {} / {rho} > {}",
+                prices.lp_value,
+                whole.lp_value
+            );
+            assert!(
+                prices.lp_value >= whole.lp_value - 1e-7,
+                "a restriction costs no less"
+            );
+        }
+    }
+
+    #[test]
+    fn sifting_reaches_the_whole_pool_lp_and_a_cover_meeting_it() {
+        // Pools above the threshold: the sifted LP bound equals the LP of the whole pool, and
+        // the cover is no larger than the direct solve's.
+        for seed in 0..2 {
+            let m = random_pool(seed + 10, 800, SIFTING_POOL + 300);
+            let all = BitSet::from_fn(800, |_| true);
+            let opts = CoverOptions {
+                coverage_target: Some(0.95),
+                time_limit: 60.0,
+                ..CoverOptions::default()
+            };
+            // A small first working set, so that pricing has poses to add.
+            let sifted = sift(&m, &all, 0.95, &opts, 5);
+            let ws = sifted.working_set.unwrap();
+            assert!(ws.lp_converged, "seed {seed}: {ws:?}");
+            assert!(ws.rounds > 1, "seed {seed}: pricing added poses: {ws:?}");
+            assert!(ws.poses < m.pose_count());
+            let coverable = m.union_all().count();
+            let required = required_faces(0.95, 800, coverable);
+            let whole = face_prices(&m, &all, required, 60.0).unwrap();
+            assert!(
+                (sifted.lp_bound - whole.lp_value).abs() < 1e-6,
+                "seed {seed}: sifted {} whole {}",
+                sifted.lp_bound,
+                whole.lp_value
+            );
+            let seen = m.union(&sifted.chosen);
+            assert!(seen.count() >= required);
+            assert!(sifted.chosen.len() as f64 >= (sifted.lp_bound - 1e-6).ceil());
+        }
+    }
+}
