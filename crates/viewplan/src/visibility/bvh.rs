@@ -1,15 +1,13 @@
 //! Rendering rays on the part's triangles: `obvhs`'s compressed-wide BVH (CWBVH) in f32,
 //! closest hits only. Shadow segments (condition 4 of design §3) do not use it: its traversal
 //! rounds and skips boxes near a ray's origin, while the predicate must be exact
-//! (`segment_triangle`, `shadow_bins`, `segment_bvh`).
+//! (`segment_triangle`, `segment_bvh`).
 
 use glam::Vec3A;
 use nalgebra::{Point3, Vector3};
 use obvhs::cwbvh::CwBvh;
 use obvhs::ray::Ray;
 use obvhs::triangle::Triangle;
-
-use crate::surface::Surface;
 
 /// A triangle mesh in f32 with a CWBVH, for rendering rays.
 pub struct TriangleBvh {
@@ -50,12 +48,6 @@ impl TriangleBvh {
             triangles,
             original,
         }
-    }
-
-    /// The triangles of a surface.
-    pub fn of_surface(surface: &Surface) -> Self {
-        let corners: Vec<_> = (0..surface.face_count()).map(|i| surface.triangle(i)).collect();
-        TriangleBvh::new(&corners)
     }
 
     pub fn len(&self) -> usize {

@@ -2,9 +2,9 @@
 //! face's start point `p_i + ε·n_i` to a device centre meet a closed triangle? "Exact" means
 //! exact for the f64 coordinates given, by Shewchuk's adaptive orientation predicates (the
 //! `robust` crate), so every accelerated query that only skips triangles which provably cannot
-//! meet a segment returns the brute-force answer bit for bit — whatever the traversal, the
-//! thread count or the binning (see `shadow_bins`). Rounded tests (f32 Möller–Trumbore, as in
-//! GPU-style BVHs) disagree with each other on grazing and edge-on triangles; this one cannot.
+//! meet a segment returns the brute-force answer bit for bit — whatever the traversal or the
+//! thread count (see `segment_bvh`). Rounded tests (f32 Möller–Trumbore, as in GPU-style
+//! BVHs) disagree with each other on grazing and edge-on triangles; this one cannot.
 //!
 //! A triangle with exactly collinear corners (zero area) blocks nothing.
 
