@@ -11,8 +11,16 @@
 use nalgebra::Point3;
 use robust::{orient2d, orient3d, Coord, Coord3D};
 
+use crate::mesh::{cross, dot, sub};
+
 /// A point as f64 coordinates.
 pub type P3 = [f64; 3];
+
+/// `max_k |v_k|`, for rounding bounds.
+#[inline]
+fn max_abs(v: &P3) -> f64 {
+    v[0].abs().max(v[1].abs()).max(v[2].abs())
+}
 
 #[inline]
 fn c3(p: &P3) -> Coord3D<f64> {
@@ -42,7 +50,7 @@ pub fn segment_meets_triangle(a: &P3, b: &P3, t: &[P3; 3]) -> bool {
 #[inline]
 fn line_meets_triangle(a: &P3, b: &P3, t: &[P3; 3]) -> bool {
     let opposite = |u: f64, v: f64| (u > 0.0 && v < 0.0) || (u < 0.0 && v > 0.0);
-    let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let d = sub(*b, *a);
     let s0 = line_side(a, b, &d, &t[0], &t[1]);
     let s1 = line_side(a, b, &d, &t[1], &t[2]);
     if opposite(s0, s1) {
@@ -57,18 +65,11 @@ fn line_meets_triangle(a: &P3, b: &P3, t: &[P3; 3]) -> bool {
 /// p, q)` is the same determinant negated).
 #[inline]
 fn line_side(a: &P3, b: &P3, d: &P3, p: &P3, q: &P3) -> f64 {
-    let u = [p[0] - a[0], p[1] - a[1], p[2] - a[2]];
-    let v = [q[0] - a[0], q[1] - a[1], q[2] - a[2]];
-    let c = [
-        u[1] * v[2] - u[2] * v[1],
-        u[2] * v[0] - u[0] * v[2],
-        u[0] * v[1] - u[1] * v[0],
-    ];
-    let det = d[0] * c[0] + d[1] * c[1] + d[2] * c[2];
+    let (u, v) = (sub(*p, *a), sub(*q, *a));
+    let det = dot(*d, cross(u, v));
     // Rounding of the differences, the cross product and the dot product stays below
     // 54·u·|d|∞·|u|∞·|v|∞ (u = 2⁻⁵³); 128 leaves a factor above 2.
-    let inf = |w: &P3| w[0].abs().max(w[1].abs()).max(w[2].abs());
-    let bound = 128.0 * 0.5 * f64::EPSILON * inf(d) * inf(&u) * inf(&v) + f64::MIN_POSITIVE;
+    let bound = 128.0 * 0.5 * f64::EPSILON * max_abs(d) * max_abs(&u) * max_abs(&v) + f64::MIN_POSITIVE;
     if det > bound {
         1.0
     } else if det < -bound {
@@ -89,13 +90,7 @@ fn line_side(a: &P3, b: &P3, d: &P3, p: &P3, q: &P3) -> f64 {
 /// is largest (its normal's largest component is dropped, so the projection is one to one on
 /// the plane).
 fn coplanar_segment_meets_triangle(a: &P3, b: &P3, t: &[P3; 3]) -> bool {
-    let e1 = [t[1][0] - t[0][0], t[1][1] - t[0][1], t[1][2] - t[0][2]];
-    let e2 = [t[2][0] - t[0][0], t[2][1] - t[0][1], t[2][2] - t[0][2]];
-    let n = [
-        (e1[1] * e2[2] - e1[2] * e2[1]).abs(),
-        (e1[2] * e2[0] - e1[0] * e2[2]).abs(),
-        (e1[0] * e2[1] - e1[1] * e2[0]).abs(),
-    ];
+    let n = cross(sub(t[1], t[0]), sub(t[2], t[0])).map(f64::abs);
     let drop = if n[0] >= n[1] && n[0] >= n[2] {
         0
     } else if n[1] >= n[2] {
@@ -151,18 +146,12 @@ struct TrianglePlane {
 
 impl TrianglePlane {
     fn of(t: &[P3; 3]) -> Self {
-        let e1 = [t[1][0] - t[0][0], t[1][1] - t[0][1], t[1][2] - t[0][2]];
-        let e2 = [t[2][0] - t[0][0], t[2][1] - t[0][1], t[2][2] - t[0][2]];
-        let n = [
-            e1[1] * e2[2] - e1[2] * e2[1],
-            e1[2] * e2[0] - e1[0] * e2[2],
-            e1[0] * e2[1] - e1[1] * e2[0],
-        ];
-        let d = n[0] * t[0][0] + n[1] * t[0][1] + n[2] * t[0][2];
+        let (e1, e2) = (sub(t[1], t[0]), sub(t[2], t[0]));
+        let n = cross(e1, e2);
+        let d = dot(n, t[0]);
         // Rounding of the edges, the cross product, both dot products and the difference is
         // below 16·u·E·(|p|₁ + |v0|₁) with E = |e1|∞·|e2|∞ (u = 2⁻⁵³); 64 leaves a factor 4.
-        let inf = |e: &P3| e[0].abs().max(e[1].abs()).max(e[2].abs());
-        let k = 64.0 * f64::EPSILON * 0.5 * inf(&e1) * inf(&e2);
+        let k = 64.0 * f64::EPSILON * 0.5 * max_abs(&e1) * max_abs(&e2);
         let v0 = t[0][0].abs() + t[0][1].abs() + t[0][2].abs();
         TrianglePlane {
             n,
@@ -358,19 +347,13 @@ mod tests {
             let off = 10f64.powf(rng.random_range(-18.0..-4.0)) * rng.random_range(-1.0..1.0);
             // b on the line from a through a point off the edge's midpoint by `off`.
             let b: P3 = [0, 1, 2].map(|k| a[k] + 1.3 * (m[k] + off * (k as f64) - a[k]));
-            let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+            let d = sub(b, a);
             let exact = -orient3d(c3(&a), c3(&b), c3(&p), c3(&q)).signum();
             let got = line_side(&a, &b, &d, &p, &q);
             if got != 0.0 {
                 assert_eq!(got, exact, "{a:?} {b:?} {p:?} {q:?}");
             }
-            let det = {
-                let u = [p[0] - a[0], p[1] - a[1], p[2] - a[2]];
-                let v = [q[0] - a[0], q[1] - a[1], q[2] - a[2]];
-                d[0] * (u[1] * v[2] - u[2] * v[1])
-                    + d[1] * (u[2] * v[0] - u[0] * v[2])
-                    + d[2] * (u[0] * v[1] - u[1] * v[0])
-            };
+            let det = dot(d, cross(sub(p, a), sub(q, a)));
             trusted += usize::from(det.abs() > 1e-12);
         }
         assert!(trusted > 5_000, "the float path decides most: {trusted}");
