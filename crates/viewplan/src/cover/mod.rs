@@ -321,14 +321,23 @@ fn finish(
         }
     }
     sol.chosen.sort_unstable();
-    let k = sol.chosen.len() as f64;
-    // The cover size is an integer: any lower bound rounds up.
-    let bound = (sol.dual_bound - 1e-6).ceil().max(0.0);
-    sol.gap = if k > 0.0 { ((k - bound) / k).max(0.0) } else { 0.0 };
+    sol.gap = gap(sol.chosen.len(), sol.dual_bound);
     greedy_cover.sort_unstable();
     sol.greedy = greedy_cover;
     sol.seconds = t0.elapsed().as_secs_f64();
     sol
+}
+
+/// `(|chosen| − ⌈bound⌉) / |chosen|`: the cover size is an integer, so any lower bound rounds
+/// up; 0 for an empty cover.
+pub(crate) fn gap(chosen: usize, bound: f64) -> f64 {
+    let k = chosen as f64;
+    let bound = (bound - 1e-6).ceil().max(0.0);
+    if k > 0.0 {
+        ((k - bound) / k).max(0.0)
+    } else {
+        0.0
+    }
 }
 
 fn covers(rows: &[BitSet], chosen: &[usize]) -> bool {

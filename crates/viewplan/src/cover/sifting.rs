@@ -18,7 +18,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use super::face_prices::face_prices;
-use super::{required_faces, solve_directly, CoverOptions, CoverSolution, CoverStatus};
+use super::{gap, required_faces, solve_directly, CoverOptions, CoverSolution, CoverStatus};
 use crate::bitset::BitSet;
 use crate::visibility::VisibilityMatrix;
 
@@ -171,14 +171,8 @@ fn sift(
     } else {
         CoverStatus::GreedyFallback
     };
-    let k = chosen.len() as f64;
-    let integer_bound = (bound - 1e-6).ceil().max(0.0);
     CoverSolution {
-        gap: if k > 0.0 {
-            ((k - integer_bound) / k).max(0.0)
-        } else {
-            0.0
-        },
+        gap: gap(chosen.len(), bound),
         chosen,
         status,
         lp_bound: bound,

@@ -347,15 +347,7 @@ pub fn optimise(
     let lp_bound = (closed.converged && !sampled)
         .then(|| closed.last.as_ref().map(|p| p.lp_value))
         .flatten();
-    let gap = lp_bound.map(|b| {
-        let k = cover.chosen.len() as f64;
-        let bound = (b - 1e-6).ceil().max(0.0);
-        if k > 0.0 {
-            ((k - bound) / k).max(0.0)
-        } else {
-            0.0
-        }
-    });
+    let gap = lp_bound.map(|b| cover::gap(cover.chosen.len(), b));
     if let Some(b) = lp_bound {
         cover.lp_bound = b;
         cover.dual_bound = cover.dual_bound.max(b);
