@@ -179,11 +179,11 @@ pub fn partial_cover(
                 ..how
             },
         )?;
-        let cover_of = |r: usize| rows[r].ones().map(|p| out.x[p]).sum::<f64>();
-        let uncovered: Vec<usize> = (0..rows.len())
-            .filter(|&r| !modelled[r] && cover_of(r) < 1.0 - 1e-9)
+        // How much the solution covers each row left out (`None` for modelled rows).
+        let cover: Vec<Option<f64>> = (0..rows.len())
+            .map(|r| (!modelled[r]).then(|| rows[r].ones().map(|p| out.x[p]).sum::<f64>()))
             .collect();
-        if uncovered.is_empty() {
+        if !cover.iter().flatten().any(|&c| c < 1.0 - 1e-9) {
             if !out.row_duals.is_empty() {
                 let mut duals = vec![0.0; rows.len() + 1];
                 for (k, &r) in ids.iter().enumerate() {
@@ -197,8 +197,8 @@ pub fn partial_cover(
         // Rows barely covered go in too: the next solution moves, and each solve of a large
         // model costs seconds while the extra rows cost little (on the rabbit's 5 000-pose
         // pool this halves the solves per LP).
-        for (r, m) in modelled.iter_mut().enumerate() {
-            if !*m && cover_of(r) < NEARLY_UNCOVERED {
+        for (m, c) in modelled.iter_mut().zip(&cover) {
+            if c.is_some_and(|c| c < NEARLY_UNCOVERED) {
                 *m = true;
             }
         }
