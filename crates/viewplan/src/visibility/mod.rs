@@ -1,8 +1,11 @@
 //! Which faces a sensor pose measures (design §3): the visibility predicate, the visibility
 //! matrix `V` (eqs. 6–7) and coverage.
 //!
-//! - [`bvh`]: ray casting on the part's triangles (shadow segments, rendering rays).
+//! - [`bvh`]: rendering rays (closest hits) on the part's triangles.
 //! - [`occluder`]: the cell's solids that block the view.
+//! - [`view_cone`]: conditions 1–2 (depth of field, image bounds) for one device.
+//! - [`face_clusters`]: the faces in BVH leaf order, in clusters a pose can cull at once.
+//! - [`segment_triangle`], [`segment_bvh`]: condition 4, shadow segments decided exactly.
 //! - [`predicate`]: conditions 1–5 for one face and one pose, a column, a matrix.
 //! - [`matrix`]: `V`, one bit column per pose.
 //! - [`coverage`]: `COV` by face count and by area over the inspectable set.
@@ -12,11 +15,13 @@
 
 pub mod bvh;
 pub mod coverage;
+pub mod face_clusters;
 pub mod matrix;
 pub mod occluder;
 pub mod predicate;
 pub mod segment_bvh;
 pub mod segment_triangle;
+pub mod view_cone;
 
 pub use bvh::TriangleBvh;
 pub use coverage::{Coverage, InspectableSet};

@@ -10,23 +10,16 @@ use nalgebra::{Point3, Vector3};
 use rayon::prelude::*;
 
 use super::bvh::TriangleBvh;
+use super::face_clusters::{FaceCluster, FaceClusters};
 use super::matrix::VisibilityMatrix;
 use super::occluder::Occluder;
 use super::segment_bvh::SegmentMesh;
 use super::segment_triangle::{ShadowMesh, P3};
+use super::view_cone::ViewCone;
 use crate::bitset::BitSet;
 use crate::geometry::Pose;
 use crate::sensor::Sensor;
 use crate::surface::Surface;
-
-/// A sensor's viewing cone, with the constants of conditions 1–3 precomputed.
-#[derive(Clone, Copy, Debug)]
-struct Cone {
-    tan_x: f64,
-    tan_y: f64,
-    near: f64,
-    far: f64,
-}
 
 /// The visibility predicate for one part and one sensor.
 pub struct Visibility {
@@ -36,9 +29,13 @@ pub struct Visibility {
     render_bvh: OnceLock<TriangleBvh>,
     centroids: Vec<Point3<f64>>,
     normals: Vec<Vector3<f64>>,
+    /// The same faces in the shadow BVH's leaf order, clustered for culling: what a column
+    /// walks.
+    clusters: FaceClusters,
     eps: f64,
-    camera: Cone,
-    projector: Option<(Cone, Pose)>,
+    camera: ViewCone,
+    projector: Option<(ViewCone, Pose)>,
+    max_incidence: f64,
     cos_max: f64,
 }
 
@@ -50,34 +47,27 @@ fn p3(p: &Point3<f64>) -> P3 {
 impl Visibility {
     /// Prepares the part's triangles and precomputes the sensor's constants.
     pub fn new(surface: &Surface, sensor: &Sensor) -> Self {
-        let camera = Cone {
-            tan_x: (0.5 * sensor.camera.fov[0]).tan(),
-            tan_y: (0.5 * sensor.camera.fov[1]).tan(),
-            near: sensor.depth_of_field[0],
-            far: sensor.depth_of_field[1],
-        };
-        let projector = sensor.projector.as_ref().map(|p| {
-            (
-                Cone {
-                    tan_x: (0.5 * p.fov[0]).tan(),
-                    tan_y: (0.5 * p.fov[1]).tan(),
-                    near: 0.0,
-                    far: f64::INFINITY,
-                },
-                p.in_camera(),
-            )
-        });
+        let [near, far] = sensor.depth_of_field;
+        let camera = ViewCone::new(sensor.camera.fov, near, far);
+        let projector = sensor
+            .projector
+            .as_ref()
+            .map(|p| (ViewCone::new(p.fov, 0.0, f64::INFINITY), p.in_camera()));
+        let shadow = SegmentMesh::of(ShadowMesh::indexed(
+            surface.vertices.iter().map(p3).collect(),
+            surface.triangles.clone(),
+        ));
+        let clusters = FaceClusters::new(shadow.leaf_order(), &surface.centroids, &surface.normals);
         Visibility {
-            shadow: SegmentMesh::of(ShadowMesh::indexed(
-                surface.vertices.iter().map(p3).collect(),
-                surface.triangles.clone(),
-            )),
+            shadow,
             render_bvh: OnceLock::new(),
             centroids: surface.centroids.clone(),
             normals: surface.normals.clone(),
+            clusters,
             eps: 1e-4 * surface.diagonal(),
             camera,
             projector,
+            max_incidence: sensor.max_incidence,
             cos_max: sensor.max_incidence.cos(),
         }
     }
@@ -101,21 +91,31 @@ impl Visibility {
     #[inline]
     fn in_cone(
         &self,
-        cone: &Cone,
+        cone: &ViewCone,
         world_to_device: &Pose,
         centre: &Point3<f64>,
         p: &Point3<f64>,
         n: &Vector3<f64>,
     ) -> bool {
-        let q = world_to_device * p;
-        if !(q.z >= cone.near && q.z <= cone.far) || q.z <= 0.0 {
-            return false;
-        }
-        if q.x.abs() > cone.tan_x * q.z || q.y.abs() > cone.tan_y * q.z {
+        if !cone.admits(&(world_to_device * p)) {
             return false;
         }
         let u = centre - p;
         n.dot(&u) >= self.cos_max * u.norm()
+    }
+
+    /// True only when conditions 1–3 fail for every face of `cluster`, for the camera or for
+    /// the projector (see `face_clusters`).
+    fn cluster_out_of_view(&self, ctx: &PoseContext, cluster: &FaceCluster) -> bool {
+        let out = |cone: &ViewCone, to_device: &Pose, centre: &Point3<f64>| {
+            cone.excludes_ball(&(to_device * cluster.centre), cluster.radius)
+                || cluster.faces_away_from(centre, self.max_incidence)
+        };
+        out(&self.camera, &ctx.to_camera, &ctx.camera_centre)
+            || match (&self.projector, &ctx.projector) {
+                (Some((cone, _)), Some(d)) => out(cone, &d.to_device, &d.centre),
+                _ => false,
+            }
     }
 
     /// Conditions 1–3 for the camera and the projector.
@@ -200,12 +200,27 @@ impl Visibility {
             .filter(move |&i| self.visible_with(ctx, &self.centroids[i], &self.normals[i], occluders))
     }
 
+    /// The faces of `clusters` that pass the predicate, clusters out of view skipped.
+    fn visible_in_clusters<'a>(
+        &'a self,
+        ctx: &'a PoseContext,
+        clusters: &'a [FaceCluster],
+        occluders: &'a [Occluder],
+    ) -> impl Iterator<Item = usize> + 'a {
+        clusters
+            .iter()
+            .filter(move |c| !self.cluster_out_of_view(ctx, c))
+            .flat_map(move |c| self.clusters.samples(c))
+            .filter(move |s| self.visible_with(ctx, &s.centroid, &s.normal, occluders))
+            .map(|s| s.face as usize)
+    }
+
     /// Column `c` of `V` for one camera pose: the faces it sees (eq. 7). Faces are visited in
     /// BVH leaf order, so consecutive shadow segments traverse the same nodes.
     pub fn column(&self, camera_in_object: &Pose, occluders: &[Occluder]) -> BitSet {
         let ctx = PoseContext::new(self, camera_in_object);
         let mut col = BitSet::new(self.face_count());
-        for i in self.visible_faces(&ctx, self.shadow.leaf_order(), occluders) {
+        for i in self.visible_in_clusters(&ctx, self.clusters.clusters(), occluders) {
             col.set(i);
         }
         col
@@ -215,11 +230,11 @@ impl Visibility {
     /// one pose at a time (refinement), where parallelism over poses is not available.
     pub fn column_parallel(&self, camera_in_object: &Pose, occluders: &[Occluder]) -> BitSet {
         let ctx = PoseContext::new(self, camera_in_object);
-        let order = self.shadow.leaf_order();
-        let chunk = order.len().div_ceil(32).max(256);
-        let seen: Vec<Vec<usize>> = order
+        let clusters = self.clusters.clusters();
+        let chunk = clusters.len().div_ceil(32).max(8);
+        let seen: Vec<Vec<usize>> = clusters
             .par_chunks(chunk)
-            .map(|faces| self.visible_faces(&ctx, faces, occluders).collect())
+            .map(|c| self.visible_in_clusters(&ctx, c, occluders).collect())
             .collect();
         let mut col = BitSet::new(self.face_count());
         for i in seen.into_iter().flatten() {

@@ -35,8 +35,12 @@ const TRAIL: f32 = 1e-5;
 /// A triangle mesh with a CWBVH for exact segment queries.
 #[derive(Clone)]
 pub struct SegmentMesh {
+    /// The triangles in the BVH's leaf order: a leaf's triangles are read from consecutive
+    /// memory (indexed by original number they were a cache miss each, a sixth of the time).
     mesh: ShadowMesh,
     bvh: CwBvh,
+    /// `position[i]`: where original triangle `i` sits in `mesh`.
+    position: Vec<u32>,
     /// The mesh's bounding box widened by 1 % of its size (and the boxes' widening): rays
     /// are clipped to it.
     lo: P3,
@@ -71,6 +75,11 @@ impl SegmentMesh {
             obvhs::BvhBuildParams::medium_build(),
             &mut std::time::Duration::default(),
         );
+        let mesh = mesh.reordered(&bvh.primitive_indices);
+        let mut position = vec![0u32; mesh.len()];
+        for (k, &i) in bvh.primitive_indices.iter().enumerate() {
+            position[i as usize] = k as u32;
+        }
         let (mut lo, mut hi) = ([f64::MAX; 3], [f64::MIN; 3]);
         for v in mesh.triangles().iter().flatten() {
             for k in 0..3 {
@@ -82,13 +91,14 @@ impl SegmentMesh {
         SegmentMesh {
             mesh,
             bvh,
+            position,
             lo: lo.map(|v| v - pad),
             hi: hi.map(|v| v + pad),
         }
     }
 
     pub fn len(&self) -> usize {
-        self.mesh.len()
+        self.position.len()
     }
 
     pub fn is_empty(&self) -> bool {
@@ -97,7 +107,7 @@ impl SegmentMesh {
 
     /// The corners of triangle `i`.
     pub fn triangle(&self, i: usize) -> &[P3; 3] {
-        self.mesh.triangle(i)
+        self.mesh.triangle(self.position[i] as usize)
     }
 
     /// Triangle indices in BVH leaf order (spatially coherent: consecutive segments to nearby
@@ -134,9 +144,9 @@ impl SegmentMesh {
         let e = Vec3A::new(end.x as f32, end.y as f32, end.z as f32);
         let dir = e - o;
         let ray = Ray::new(o - dir * LEAD, dir, 0.0, 1.0 + LEAD + TRAIL);
-        let indices = &self.bvh.primitive_indices;
         self.bvh.ray_traverse_miss(ray, |_, id| {
-            if self.mesh.blocks(indices[id] as usize, &pa, &pb) {
+            // `id` is the leaf position, which is where `mesh` keeps the triangle.
+            if self.mesh.blocks(id, &pa, &pb) {
                 0.0
             } else {
                 f32::INFINITY

@@ -211,6 +211,17 @@ impl ShadowMesh {
         }
     }
 
+    /// The same triangles in the order `order` (triangle `k` of the result is triangle
+    /// `order[k]` of this mesh): a BVH's leaf order, so that the triangles of one leaf lie
+    /// next to one another in memory.
+    pub fn reordered(&self, order: &[u32]) -> Self {
+        ShadowMesh {
+            triangles: order.iter().map(|&i| self.triangles[i as usize]).collect(),
+            planes: order.iter().map(|&i| self.planes[i as usize]).collect(),
+            extent: self.extent,
+        }
+    }
+
     /// Every triangle's corners.
     pub fn triangles(&self) -> &[[P3; 3]] {
         &self.triangles

@@ -1,0 +1,217 @@
+//! The part's faces in BVH leaf order, grouped in small clusters that a pose can dismiss at
+//! once. A column (eq. 7) tests every face against conditions 1–3 of design §3 before any
+//! shadow segment; for a cluster that lies wholly outside the depth of field or the image, or
+//! whose every face is turned more than `θ_max` away from the device, those tests all fail and
+//! are skipped. The cluster tests are conservative by a margin far above the rounding of the
+//! per-face tests, so a column is the same bit for bit with and without them.
+//!
+//! Keeping the faces' centroids and normals in leaf order also makes a column read them from
+//! consecutive memory (in face order they were a cache miss each).
+
+use std::ops::Range;
+
+use nalgebra::{Point3, Vector3};
+
+/// Faces per cluster: consecutive BVH leaves, so spatially close.
+const CLUSTER: usize = 32;
+
+/// One face as a column reads it.
+#[derive(Clone, Copy, Debug)]
+pub struct FaceSample {
+    pub centroid: Point3<f64>,
+    pub normal: Vector3<f64>,
+    /// The face's index in the surface.
+    pub face: u32,
+}
+
+/// A run of consecutive samples with a ball around their centroids and a cone around their
+/// normals.
+#[derive(Clone, Debug)]
+pub struct FaceCluster {
+    pub samples: Range<usize>,
+    pub centre: Point3<f64>,
+    pub radius: f64,
+    /// Unit mean normal.
+    axis: Vector3<f64>,
+    /// Largest angle between a normal and `axis` (radians); `π` where normals are not unit.
+    spread: f64,
+}
+
+impl FaceCluster {
+    /// True only when every face of the cluster sees the point `eye` (outside the cluster's
+    /// ball) at an incidence above `max_incidence` (condition 3: `∠(n, eye − p) ≤ θ_max`).
+    /// By the triangle inequality of angles, `∠(n, eye − p) ≥ ∠(axis, eye − c) − spread −
+    /// asin(r / |eye − c|)`; the margin of 1e-6 rad dwarfs the per-face test's rounding.
+    pub fn faces_away_from(&self, eye: &Point3<f64>, max_incidence: f64) -> bool {
+        let v = eye - self.centre;
+        let d = v.norm();
+        if d.is_nan() || d <= self.radius * (1.0 + 1e-9) || self.spread >= std::f64::consts::PI {
+            return false;
+        }
+        let tilt = (self.axis.dot(&v) / d).clamp(-1.0, 1.0).acos();
+        let ball = (self.radius / d).min(1.0).asin();
+        tilt - self.spread - ball > max_incidence + 1e-6
+    }
+}
+
+/// The part's faces in leaf order, clustered.
+#[derive(Clone, Debug)]
+pub struct FaceClusters {
+    samples: Vec<FaceSample>,
+    clusters: Vec<FaceCluster>,
+}
+
+impl FaceClusters {
+    /// The faces in the order `order` (face indices, each once), with their centroids and
+    /// normals.
+    pub fn new(order: &[u32], centroids: &[Point3<f64>], normals: &[Vector3<f64>]) -> Self {
+        let samples: Vec<FaceSample> = order
+            .iter()
+            .map(|&f| FaceSample {
+                centroid: centroids[f as usize],
+                normal: normals[f as usize],
+                face: f,
+            })
+            .collect();
+        let clusters = (0..samples.len())
+            .step_by(CLUSTER)
+            .map(|start| cluster(&samples, start..(start + CLUSTER).min(samples.len())))
+            .collect();
+        FaceClusters { samples, clusters }
+    }
+
+    pub fn clusters(&self) -> &[FaceCluster] {
+        &self.clusters
+    }
+
+    pub fn samples(&self, cluster: &FaceCluster) -> &[FaceSample] {
+        &self.samples[cluster.samples.clone()]
+    }
+}
+
+fn cluster(samples: &[FaceSample], range: Range<usize>) -> FaceCluster {
+    let run = &samples[range.clone()];
+    let (mut lo, mut hi) = (Point3::from([f64::MAX; 3]), Point3::from([f64::MIN; 3]));
+    let mut sum = Vector3::zeros();
+    let mut unit = true;
+    for s in run {
+        lo = lo.inf(&s.centroid);
+        hi = hi.sup(&s.centroid);
+        sum += s.normal;
+        unit &= (s.normal.norm() - 1.0).abs() < 1e-9;
+    }
+    let centre = nalgebra::center(&lo, &hi);
+    let radius = run
+        .iter()
+        .map(|s| (s.centroid - centre).norm())
+        .fold(0.0, f64::max)
+        * (1.0 + 1e-12);
+    let length = sum.norm();
+    let (axis, spread) = if unit && length > 1e-6 * run.len() as f64 {
+        let axis = sum / length;
+        let spread = run
+            .iter()
+            .map(|s| s.normal.dot(&axis).clamp(-1.0, 1.0).acos())
+            .fold(0.0, f64::max)
+            + 1e-9;
+        (axis, spread)
+    } else {
+        (Vector3::z(), std::f64::consts::PI)
+    };
+    FaceCluster {
+        samples: range,
+        centre,
+        radius,
+        axis,
+        spread,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn a_cluster_facing_away_holds_no_face_within_the_incidence_limit() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let limit = 60f64.to_radians();
+        let mut culled = 0;
+        for _ in 0..300 {
+            // A patch of faces around a random normal, spread up to ~40°.
+            let base = Vector3::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            )
+            .normalize();
+            let spread = rng.random_range(0.0..0.7);
+            let n = 40;
+            let centroids: Vec<Point3<f64>> = (0..n)
+                .map(|_| {
+                    Point3::new(
+                        rng.random_range(-0.01..0.01),
+                        rng.random_range(-0.01..0.01),
+                        rng.random_range(-0.01..0.01),
+                    )
+                })
+                .collect();
+            let normals: Vec<Vector3<f64>> = (0..n)
+                .map(|_| {
+                    (base
+                        + spread
+                            * Vector3::<f64>::new(
+                                rng.random_range(-1.0..1.0),
+                                rng.random_range(-1.0..1.0),
+                                rng.random_range(-1.0..1.0),
+                            ))
+                    .normalize()
+                })
+                .collect();
+            let order: Vec<u32> = (0..n as u32).collect();
+            let clusters = FaceClusters::new(&order, &centroids, &normals);
+            for _ in 0..20 {
+                let eye = Point3::new(
+                    rng.random_range(-0.5..0.5),
+                    rng.random_range(-0.5..0.5),
+                    rng.random_range(-0.5..0.5),
+                );
+                for c in clusters.clusters() {
+                    if !c.faces_away_from(&eye, limit) {
+                        continue;
+                    }
+                    culled += 1;
+                    for s in clusters.samples(c) {
+                        let u = eye - s.centroid;
+                        assert!(
+                            s.normal.dot(&u) < limit.cos() * u.norm(),
+                            "a culled face is within the limit"
+                        );
+                    }
+                }
+            }
+        }
+        assert!(culled > 500, "clusters are culled: {culled}");
+    }
+
+    #[test]
+    fn clusters_hold_every_face_once_in_the_order_given() {
+        let n = 100;
+        let centroids: Vec<Point3<f64>> = (0..n).map(|i| Point3::new(i as f64, 0.0, 0.0)).collect();
+        let normals = vec![Vector3::z(); n];
+        let order: Vec<u32> = (0..n as u32).rev().collect();
+        let c = FaceClusters::new(&order, &centroids, &normals);
+        let faces: Vec<u32> = c
+            .clusters()
+            .iter()
+            .flat_map(|k| c.samples(k).iter().map(|s| s.face))
+            .collect();
+        assert_eq!(faces, order);
+        assert_eq!(c.clusters().len(), n.div_ceil(CLUSTER));
+        for k in c.clusters() {
+            for s in c.samples(k) {
+                assert!((s.centroid - k.centre).norm() <= k.radius);
+            }
+        }
+    }
+}
