@@ -28,6 +28,8 @@ pub struct FaceSample {
 /// normals.
 #[derive(Clone, Debug)]
 pub struct FaceCluster {
+    /// Its place among the clusters.
+    pub index: usize,
     pub samples: Range<usize>,
     pub centre: Point3<f64>,
     pub radius: f64,
@@ -75,7 +77,8 @@ impl FaceClusters {
             .collect();
         let clusters = (0..samples.len())
             .step_by(CLUSTER)
-            .map(|start| cluster(&samples, start..(start + CLUSTER).min(samples.len())))
+            .enumerate()
+            .map(|(k, start)| cluster(&samples, k, start..(start + CLUSTER).min(samples.len())))
             .collect();
         FaceClusters { samples, clusters }
     }
@@ -89,7 +92,7 @@ impl FaceClusters {
     }
 }
 
-fn cluster(samples: &[FaceSample], range: Range<usize>) -> FaceCluster {
+fn cluster(samples: &[FaceSample], index: usize, range: Range<usize>) -> FaceCluster {
     let run = &samples[range.clone()];
     let (mut lo, mut hi) = (Point3::from([f64::MAX; 3]), Point3::from([f64::MIN; 3]));
     let mut sum = Vector3::zeros();
@@ -119,6 +122,7 @@ fn cluster(samples: &[FaceSample], range: Range<usize>) -> FaceCluster {
         (Vector3::z(), std::f64::consts::PI)
     };
     FaceCluster {
+        index,
         samples: range,
         centre,
         radius,

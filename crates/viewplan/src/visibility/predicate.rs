@@ -10,6 +10,7 @@ use nalgebra::{Point3, Vector3};
 use rayon::prelude::*;
 
 use super::bvh::TriangleBvh;
+use super::clear_cones::ClearCones;
 use super::face_clusters::{FaceCluster, FaceClusters};
 use super::matrix::VisibilityMatrix;
 use super::occluder::Occluder;
@@ -32,6 +33,8 @@ pub struct Visibility {
     /// The same faces in the shadow BVH's leaf order, clustered for culling: what a column
     /// walks.
     clusters: FaceClusters,
+    /// Per cluster, its faces' certified clear cones (`clear_cones`), proved lazily.
+    clear_cones: ClearCones,
     eps: f64,
     camera: ViewCone,
     projector: Option<(ViewCone, Pose)>,
@@ -58,12 +61,20 @@ impl Visibility {
             surface.triangles.clone(),
         ));
         let clusters = FaceClusters::new(shadow.leaf_order(), &surface.centroids, &surface.normals);
+        // Cones for segments to devices up to 1° beyond the incidence limit (the only ones
+        // condition 3 lets through).
+        let clear_cones = ClearCones::new(
+            shadow.leaf_triangles(),
+            clusters.clusters().len(),
+            sensor.max_incidence + 1f64.to_radians(),
+        );
         Visibility {
             shadow,
             render_bvh: OnceLock::new(),
             centroids: surface.centroids.clone(),
             normals: surface.normals.clone(),
             clusters,
+            clear_cones,
             eps: 1e-4 * surface.diagonal(),
             camera,
             projector,
@@ -130,11 +141,21 @@ impl Visibility {
         }
     }
 
-    /// Condition 4 for one segment: clear of the part (exact, see `segment_triangle`) and of
-    /// the occluders.
+    /// Condition 4 for the segment from a device centre `from` to a start point `to`, of a
+    /// face whose clear cone has cosine `clear_cos`: clear of the part (exact, see
+    /// `segment_triangle`; no traversal where the cone holds the device) and of the occluders.
     #[inline]
-    fn clear(&self, from: &Point3<f64>, to: &Point3<f64>, occluders: &[Occluder]) -> bool {
-        self.shadow.segment_clear(from, to) && !occluders.iter().any(|o| o.blocks(from, to))
+    fn clear(
+        &self,
+        from: &Point3<f64>,
+        to: &Point3<f64>,
+        normal: &Vector3<f64>,
+        clear_cos: f64,
+        occluders: &[Occluder],
+    ) -> bool {
+        let u = from - to;
+        (u.dot(normal) >= clear_cos * u.norm() || self.shadow.segment_clear(from, to))
+            && !occluders.iter().any(|o| o.blocks(from, to))
     }
 
     /// The visibility predicate (conditions 1–5) for a point `p` with unit normal `n` on the
@@ -147,7 +168,7 @@ impl Visibility {
         occluders: &[Occluder],
     ) -> bool {
         let ctx = PoseContext::new(self, camera_in_object);
-        self.visible_with(&ctx, p, n, occluders)
+        self.visible_with(&ctx, p, n, 2.0, occluders)
     }
 
     /// The first of `occluders` that blocks face `face`'s shadow segment to the camera or to
@@ -167,24 +188,26 @@ impl Visibility {
             .position(|o| centres.iter().any(|c| o.blocks(c, &start)))
     }
 
-    /// The predicate for one point, its segments tested one at a time.
+    /// The predicate for one point (with its clear cone's cosine), its segments tested one
+    /// at a time.
     #[inline]
     fn visible_with(
         &self,
         ctx: &PoseContext,
         p: &Point3<f64>,
         n: &Vector3<f64>,
+        clear_cos: f64,
         occluders: &[Occluder],
     ) -> bool {
         if !self.in_cones(ctx, p, n) {
             return false;
         }
         let start = p + n * self.eps;
-        self.clear(&ctx.camera_centre, &start, occluders)
+        self.clear(&ctx.camera_centre, &start, n, clear_cos, occluders)
             && ctx
                 .projector
                 .as_ref()
-                .is_none_or(|d| self.clear(&d.centre, &start, occluders))
+                .is_none_or(|d| self.clear(&d.centre, &start, n, clear_cos, occluders))
     }
 
     /// The faces of `faces` (indices, in the order given) that pass the predicate.
@@ -197,7 +220,7 @@ impl Visibility {
         faces
             .iter()
             .map(|&i| i as usize)
-            .filter(move |&i| self.visible_with(ctx, &self.centroids[i], &self.normals[i], occluders))
+            .filter(move |&i| self.visible_with(ctx, &self.centroids[i], &self.normals[i], 2.0, occluders))
     }
 
     /// The faces of `clusters` that pass the predicate, clusters out of view skipped.
@@ -210,9 +233,22 @@ impl Visibility {
         clusters
             .iter()
             .filter(move |c| !self.cluster_out_of_view(ctx, c))
-            .flat_map(move |c| self.clusters.samples(c))
-            .filter(move |s| self.visible_with(ctx, &s.centroid, &s.normal, occluders))
-            .map(|s| s.face as usize)
+            .flat_map(move |c| {
+                let samples = self.clusters.samples(c);
+                let cones = self
+                    .clear_cones
+                    .of_cluster(c.index, self.shadow.leaf_triangles(), || {
+                        samples
+                            .iter()
+                            .map(|s| (s.centroid + s.normal * self.eps, s.normal))
+                            .unzip()
+                    });
+                samples.iter().enumerate().filter_map(move |(j, s)| {
+                    let clear_cos = cones.map_or(2.0, |c| c[j]);
+                    self.visible_with(ctx, &s.centroid, &s.normal, clear_cos, occluders)
+                        .then_some(s.face as usize)
+                })
+            })
     }
 
     /// Column `c` of `V` for one camera pose: the faces it sees (eq. 7). Faces are visited in
@@ -509,6 +545,9 @@ mod tests {
                     .count();
                 occluded += in_cones - want.len();
             }
+            // Clusters seen by more than a few of the poses had their clear cones proved, and
+            // the later columns used them.
+            assert!(vis.clear_cones.proved() > 0, "{name}: cones proved");
         }
         assert!(occluded > 500, "shadows exercised: {occluded}");
     }

@@ -110,6 +110,11 @@ impl SegmentMesh {
         self.mesh.triangle(self.position[i] as usize)
     }
 
+    /// The triangles in BVH leaf order (triangle `k` is `leaf_order()[k]`).
+    pub fn leaf_triangles(&self) -> &[[P3; 3]] {
+        self.mesh.triangles()
+    }
+
     /// Triangle indices in BVH leaf order (spatially coherent: consecutive segments to nearby
     /// faces traverse the same nodes).
     pub fn leaf_order(&self) -> &[u32] {
