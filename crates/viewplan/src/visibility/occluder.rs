@@ -46,16 +46,50 @@ impl OccluderShape {
     }
 }
 
+impl OccluderShape {
+    /// A ball (centre and radius in the shape's frame) holding the whole shape.
+    fn bounding_ball(&self) -> (Point3<f64>, f64) {
+        match self {
+            OccluderShape::Cuboid { half_extents } => (Point3::origin(), half_extents.norm()),
+            OccluderShape::Cylinder { radius, half_height } => (Point3::origin(), radius.hypot(*half_height)),
+            OccluderShape::Sphere { radius } => (Point3::origin(), *radius),
+            OccluderShape::Mesh(mesh) => mesh.bounding_ball(),
+        }
+    }
+}
+
 /// An occluder placed in the object frame: `pose` is the shape's frame in `O`.
 #[derive(Clone, Debug)]
 pub struct Occluder {
     pub shape: Arc<OccluderShape>,
     pub pose: Pose,
+    /// `pose⁻¹`, computed once: a segment test maps its ends into the shape's frame.
+    to_shape: Pose,
+    /// A ball in `O` holding the occluder (centre, radius).
+    ball: (Point3<f64>, f64),
 }
 
 impl Occluder {
     pub fn new(shape: Arc<OccluderShape>, pose: Pose) -> Self {
-        Occluder { shape, pose }
+        let (centre, radius) = shape.bounding_ball();
+        Occluder {
+            shape,
+            to_shape: pose.inverse(),
+            ball: (pose * centre, radius),
+            pose,
+        }
+    }
+
+    /// False only when the occluder certainly blocks no segment from `eye` to any point
+    /// within `radius` of `centre`: its ball is farther than `radius` plus its own radius
+    /// from the segment `eye–centre` (every such segment lies within `radius` of it).
+    pub fn may_block_between(&self, eye: &Point3<f64>, centre: &Point3<f64>, radius: f64) -> bool {
+        let (o, r) = self.ball;
+        let d = centre - eye;
+        let t = ((o - eye).dot(&d) / d.norm_squared()).clamp(0.0, 1.0);
+        let t = if t.is_nan() { 0.0 } else { t };
+        let gap = (o - (eye + d * t)).norm();
+        gap <= (radius + r) * (1.0 + 1e-9) + 1e-9
     }
 
     /// A surface (e.g. an extra occluder mesh, already in the object frame) as an occluder.
@@ -72,8 +106,7 @@ impl Occluder {
 
     /// Does the segment `a → b` (object frame) pass through the occluder?
     pub fn blocks(&self, a: &Point3<f64>, b: &Point3<f64>) -> bool {
-        let inv = self.pose.inverse();
-        let (a, b) = (inv * a, inv * b);
+        let (a, b) = (self.to_shape * a, self.to_shape * b);
         let d = b - a;
         match &*self.shape {
             OccluderShape::Cuboid { half_extents } => {
@@ -160,6 +193,54 @@ mod tests {
         // Parallel to a face, inside and outside its slab.
         assert!(b.blocks(&Point3::new(-1.0, 0.0, 0.5), &Point3::new(1.0, 0.0, 0.5)));
         assert!(!b.blocks(&Point3::new(-1.0, 0.0, 0.52), &Point3::new(1.0, 0.0, 0.52)));
+    }
+
+    #[test]
+    fn an_occluder_dismissed_for_a_ball_blocks_no_segment_into_it() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
+        let shapes = [
+            OccluderShape::Cuboid {
+                half_extents: Vector3::new(0.05, 0.02, 0.03),
+            },
+            OccluderShape::Cylinder {
+                radius: 0.03,
+                half_height: 0.06,
+            },
+            OccluderShape::Sphere { radius: 0.04 },
+            OccluderShape::Mesh(Box::new(SegmentMesh::new(&[[
+                Point3::new(-0.05, -0.05, 0.0),
+                Point3::new(0.05, -0.05, 0.0),
+                Point3::new(0.0, 0.06, 0.01),
+            ]]))),
+        ];
+        let mut r = || rng.random_range(-0.4..0.4);
+        let (mut dismissed, mut kept_and_blocking) = (0, 0);
+        for shape in shapes {
+            let shape = Arc::new(shape);
+            for _ in 0..400 {
+                let pose = Pose::new(Vector3::new(r(), r(), r()), Vector3::new(r(), r(), r()) * 4.0);
+                let o = Occluder::new(shape.clone(), pose);
+                let (eye, centre, radius) =
+                    (Point3::new(r(), r(), r()) * 2.0, Point3::new(r(), r(), r()), 0.1);
+                let may = o.may_block_between(&eye, &centre, radius);
+                dismissed += usize::from(!may);
+                for _ in 0..30 {
+                    let d = Vector3::new(r(), r(), r());
+                    if d.norm() > 0.4 {
+                        continue;
+                    }
+                    let end = centre + d * (radius / 0.4);
+                    let blocks = o.blocks(&eye, &end);
+                    assert!(may || !blocks, "a dismissed occluder blocks");
+                    kept_and_blocking += usize::from(blocks);
+                }
+            }
+        }
+        assert!(
+            dismissed > 200 && kept_and_blocking > 100,
+            "{dismissed} {kept_and_blocking}"
+        );
     }
 
     #[test]

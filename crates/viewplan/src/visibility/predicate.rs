@@ -33,6 +33,8 @@ pub struct Visibility {
     /// The same faces in the shadow BVH's leaf order, clustered for culling: what a column
     /// walks.
     clusters: FaceClusters,
+    /// A ball (centre, radius) holding every face's start point `p + ε·n`.
+    part_ball: (Point3<f64>, f64),
     /// Per cluster, its faces' certified clear cones (`clear_cones`), proved lazily.
     clear_cones: ClearCones,
     eps: f64,
@@ -75,6 +77,10 @@ impl Visibility {
             normals: surface.normals.clone(),
             clusters,
             clear_cones,
+            part_ball: (
+                surface.bbox_center(),
+                0.5 * surface.diagonal() * (1.0 + 1e-6) + 2e-4 * surface.diagonal(),
+            ),
             eps: 1e-4 * surface.diagonal(),
             camera,
             projector,
@@ -167,8 +173,9 @@ impl Visibility {
         camera_in_object: &Pose,
         occluders: &[Occluder],
     ) -> bool {
-        let ctx = PoseContext::new(self, camera_in_object);
-        self.visible_with(&ctx, p, n, 2.0, occluders)
+        let reach = n.norm() * self.eps * (1.0 + 1e-9) + 1e-12;
+        let ctx = PoseContext::for_starts_within(self, camera_in_object, occluders, (*p, reach));
+        self.visible_with(&ctx, p, n, 2.0)
     }
 
     /// The first of `occluders` that blocks face `face`'s shadow segment to the camera or to
@@ -179,7 +186,7 @@ impl Visibility {
         camera_in_object: &Pose,
         occluders: &[Occluder],
     ) -> Option<usize> {
-        let ctx = PoseContext::new(self, camera_in_object);
+        let ctx = PoseContext::new(self, camera_in_object, &[]);
         let start = self.centroids[face] + self.normals[face] * self.eps;
         let mut centres = vec![ctx.camera_centre];
         centres.extend(ctx.projector.as_ref().map(|d| d.centre));
@@ -189,25 +196,18 @@ impl Visibility {
     }
 
     /// The predicate for one point (with its clear cone's cosine), its segments tested one
-    /// at a time.
+    /// at a time against the occluders the pose context kept.
     #[inline]
-    fn visible_with(
-        &self,
-        ctx: &PoseContext,
-        p: &Point3<f64>,
-        n: &Vector3<f64>,
-        clear_cos: f64,
-        occluders: &[Occluder],
-    ) -> bool {
+    fn visible_with(&self, ctx: &PoseContext, p: &Point3<f64>, n: &Vector3<f64>, clear_cos: f64) -> bool {
         if !self.in_cones(ctx, p, n) {
             return false;
         }
         let start = p + n * self.eps;
-        self.clear(&ctx.camera_centre, &start, n, clear_cos, occluders)
+        self.clear(&ctx.camera_centre, &start, n, clear_cos, &ctx.camera_occluders)
             && ctx
                 .projector
                 .as_ref()
-                .is_none_or(|d| self.clear(&d.centre, &start, n, clear_cos, occluders))
+                .is_none_or(|d| self.clear(&d.centre, &start, n, clear_cos, &d.occluders))
     }
 
     /// The faces of `faces` (indices, in the order given) that pass the predicate.
@@ -215,12 +215,11 @@ impl Visibility {
         &'a self,
         ctx: &'a PoseContext,
         faces: &'a [u32],
-        occluders: &'a [Occluder],
     ) -> impl Iterator<Item = usize> + 'a {
         faces
             .iter()
             .map(|&i| i as usize)
-            .filter(move |&i| self.visible_with(ctx, &self.centroids[i], &self.normals[i], 2.0, occluders))
+            .filter(move |&i| self.visible_with(ctx, &self.centroids[i], &self.normals[i], 2.0))
     }
 
     /// The faces of `clusters` that pass the predicate, clusters out of view skipped.
@@ -228,7 +227,6 @@ impl Visibility {
         &'a self,
         ctx: &'a PoseContext,
         clusters: &'a [FaceCluster],
-        occluders: &'a [Occluder],
     ) -> impl Iterator<Item = usize> + 'a {
         clusters
             .iter()
@@ -245,7 +243,7 @@ impl Visibility {
                     });
                 samples.iter().enumerate().filter_map(move |(j, s)| {
                     let clear_cos = cones.map_or(2.0, |c| c[j]);
-                    self.visible_with(ctx, &s.centroid, &s.normal, clear_cos, occluders)
+                    self.visible_with(ctx, &s.centroid, &s.normal, clear_cos)
                         .then_some(s.face as usize)
                 })
             })
@@ -254,9 +252,9 @@ impl Visibility {
     /// Column `c` of `V` for one camera pose: the faces it sees (eq. 7). Faces are visited in
     /// BVH leaf order, so consecutive shadow segments traverse the same nodes.
     pub fn column(&self, camera_in_object: &Pose, occluders: &[Occluder]) -> BitSet {
-        let ctx = PoseContext::new(self, camera_in_object);
+        let ctx = PoseContext::new(self, camera_in_object, occluders);
         let mut col = BitSet::new(self.face_count());
-        for i in self.visible_in_clusters(&ctx, self.clusters.clusters(), occluders) {
+        for i in self.visible_in_clusters(&ctx, self.clusters.clusters()) {
             col.set(i);
         }
         col
@@ -265,12 +263,12 @@ impl Visibility {
     /// The same column as [`column`](Self::column), with the faces split among threads: for
     /// one pose at a time (refinement), where parallelism over poses is not available.
     pub fn column_parallel(&self, camera_in_object: &Pose, occluders: &[Occluder]) -> BitSet {
-        let ctx = PoseContext::new(self, camera_in_object);
+        let ctx = PoseContext::new(self, camera_in_object, occluders);
         let clusters = self.clusters.clusters();
         let chunk = clusters.len().div_ceil(32).max(8);
         let seen: Vec<Vec<usize>> = clusters
             .par_chunks(chunk)
-            .map(|c| self.visible_in_clusters(&ctx, c, occluders).collect())
+            .map(|c| self.visible_in_clusters(&ctx, c).collect())
             .collect();
         let mut col = BitSet::new(self.face_count());
         for i in seen.into_iter().flatten() {
@@ -287,8 +285,8 @@ impl Visibility {
         camera_in_object: &Pose,
         occluders: &[Occluder],
     ) -> Vec<usize> {
-        let ctx = PoseContext::new(self, camera_in_object);
-        self.visible_faces(&ctx, faces, occluders).collect()
+        let ctx = PoseContext::new(self, camera_in_object, occluders);
+        self.visible_faces(&ctx, faces).collect()
     }
 
     /// `V` (eq. 6) for a list of camera poses sharing one set of occluders (parallel over
@@ -303,27 +301,55 @@ impl Visibility {
 struct PlacedDevice {
     to_device: Pose,
     centre: Point3<f64>,
+    /// The occluders that may block a segment from the part to this device.
+    occluders: Vec<Occluder>,
 }
 
-/// Per-pose constants: the camera (and projector) centre and inverse pose.
+/// Per-pose constants: the camera (and projector) centre and inverse pose, and for each
+/// device the occluders that may come between it and the part — an occluder whose ball is
+/// clear of every segment from the device to the part's ball blocks none (condition 4 for it
+/// is skipped, not changed).
 struct PoseContext {
     to_camera: Pose,
     camera_centre: Point3<f64>,
+    camera_occluders: Vec<Occluder>,
     projector: Option<PlacedDevice>,
 }
 
 impl PoseContext {
-    fn new(vis: &Visibility, camera_in_object: &Pose) -> Self {
+    /// The context for start points within the part's ball.
+    fn new(vis: &Visibility, camera_in_object: &Pose, occluders: &[Occluder]) -> Self {
+        Self::for_starts_within(vis, camera_in_object, occluders, vis.part_ball)
+    }
+
+    /// The context for start points within the ball `(centre, radius)`.
+    fn for_starts_within(
+        vis: &Visibility,
+        camera_in_object: &Pose,
+        occluders: &[Occluder],
+        (part_centre, part_radius): (Point3<f64>, f64),
+    ) -> Self {
+        let between = |eye: &Point3<f64>| {
+            occluders
+                .iter()
+                .filter(|o| o.may_block_between(eye, &part_centre, part_radius))
+                .cloned()
+                .collect()
+        };
         let projector = vis.projector.as_ref().map(|(_, h_c_p)| {
             let h_o_p = camera_in_object * h_c_p;
+            let centre = Point3::from(h_o_p.translation.vector);
             PlacedDevice {
                 to_device: h_o_p.inverse(),
-                centre: Point3::from(h_o_p.translation.vector),
+                occluders: between(&centre),
+                centre,
             }
         });
+        let camera_centre = Point3::from(camera_in_object.translation.vector);
         PoseContext {
             to_camera: camera_in_object.inverse(),
-            camera_centre: Point3::from(camera_in_object.translation.vector),
+            camera_occluders: between(&camera_centre),
+            camera_centre,
             projector,
         }
     }
@@ -503,7 +529,7 @@ mod tests {
     /// The predicate with every shadow segment tested against every triangle (the reference).
     fn brute_force_column(s: &Surface, sensor: &Sensor, pose: &Pose) -> Vec<usize> {
         let vis = Visibility::new(s, sensor);
-        let ctx = PoseContext::new(&vis, pose);
+        let ctx = PoseContext::new(&vis, pose, &[]);
         let mesh = ShadowMesh::indexed(s.vertices.iter().map(p3).collect(), s.triangles.clone());
         let mut centres = vec![ctx.camera_centre];
         centres.extend(ctx.projector.as_ref().map(|d| d.centre));
@@ -539,7 +565,7 @@ mod tests {
                 assert_eq!(seen(&col), want, "{name}: column");
                 assert_eq!(col, vis.column_parallel(pose, &[]), "{name}: two threads");
                 assert_eq!(vis.visible_among(&all, pose, &[]), want, "{name}: per segment");
-                let ctx = PoseContext::new(&vis, pose);
+                let ctx = PoseContext::new(&vis, pose, &[]);
                 let in_cones = (0..s.face_count())
                     .filter(|&i| vis.in_cones(&ctx, &s.centroids[i], &s.normals[i]))
                     .count();

@@ -97,6 +97,16 @@ impl SegmentMesh {
         }
     }
 
+    /// A ball holding every triangle (centre, radius), in the mesh's frame.
+    pub fn bounding_ball(&self) -> (Point3<f64>, f64) {
+        let centre = Point3::from([0, 1, 2].map(|k| 0.5 * (self.lo[k] + self.hi[k])));
+        let half = nalgebra::Vector3::from([0, 1, 2].map(|k| 0.5 * (self.hi[k] - self.lo[k])));
+        if self.is_empty() {
+            return (Point3::origin(), 0.0);
+        }
+        (centre, half.norm() * (1.0 + 1e-9))
+    }
+
     pub fn len(&self) -> usize {
         self.position.len()
     }
