@@ -23,10 +23,11 @@ use nalgebra::{Point3, Vector3};
 
 use super::segment_triangle::P3;
 
-/// A cluster's cones are proved once it has been asked for this many times: proving costs
-/// about what 30 of its poses' traversals cost, so a part seen from a few poses does not pay
-/// for it, and one seen from hundreds (refinement, large pools) pays it once.
-const USES_BEFORE_PROOF: u32 = 8;
+/// A cluster's cones are proved once it has been asked for this many times, so a question
+/// about one or two poses does not pay for them. Proving costs about what 30 poses'
+/// traversals of the cluster cost; measured on the rabbit, proving after 2 uses beat 8 and
+/// 24 both for 200 poses (coverage) and for refinement.
+const USES_BEFORE_PROOF: u32 = 2;
 
 /// Triangles per leaf of the bounding-box hierarchy.
 const LEAF: usize = 4;
