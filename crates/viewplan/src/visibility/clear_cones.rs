@@ -39,8 +39,10 @@ const MARGIN: f64 = 1e-7;
 /// order is spatially coherent, so halving index ranges gives tight boxes).
 #[derive(Clone, Copy, Debug)]
 struct Node {
-    lo: [f64; 3],
-    hi: [f64; 3],
+    centre: Vector3<f64>,
+    half: Vector3<f64>,
+    /// Rounding allowance of a plane test on this box: `1e-12 ×` its largest coordinate.
+    tolerance: f64,
     /// Triangles `start..end`.
     start: u32,
     end: u32,
@@ -51,23 +53,7 @@ struct Node {
 impl Node {
     /// Squared distance from `p` to the box's centre.
     fn distance2(&self, p: &Point3<f64>) -> f64 {
-        (0..3)
-            .map(|k| (0.5 * (self.lo[k] + self.hi[k]) - p[k]).powi(2))
-            .sum()
-    }
-
-    /// True when the box lies strictly behind the plane through `apex` normal to `m`.
-    #[inline]
-    fn behind(&self, apex: &Point3<f64>, m: &Vector3<f64>) -> bool {
-        let mut front = 0.0;
-        let mut scale = 1.0f64;
-        for k in 0..3 {
-            let c = 0.5 * (self.lo[k] + self.hi[k]);
-            let e = 0.5 * (self.hi[k] - self.lo[k]);
-            front += (c - apex[k]) * m[k] + e * m[k].abs();
-            scale = scale.max(c.abs() + e);
-        }
-        front < -1e-12 * scale
+        (self.centre - p.coords).norm_squared()
     }
 }
 
@@ -78,6 +64,8 @@ impl Node {
 struct Cone<'a> {
     apex: &'a Point3<f64>,
     axis: &'a Vector3<f64>,
+    /// `|axis|` component-wise, for a box's reach along it.
+    abs_axis: Vector3<f64>,
     alpha: f64,
     /// cos and sin of the tilt `90° − α − margin` allowed for a bounding plane's normal.
     cos_tilt: f64,
@@ -89,6 +77,7 @@ impl<'a> Cone<'a> {
         let mut cone = Cone {
             apex,
             axis,
+            abs_axis: axis.abs(),
             alpha: 0.0,
             cos_tilt: 1.0,
             sin_tilt: 0.0,
@@ -104,20 +93,24 @@ impl<'a> Cone<'a> {
     }
 
     /// True when no point of `node`'s box is in the cone: the box is behind the apex plane,
-    /// or behind the bounding plane tilted away from it by the largest allowed tilt.
+    /// or behind the bounding plane tilted away from it by the largest allowed tilt (a box is
+    /// behind the plane of normal `m` when `(c − apex)·m + Σ e_k·|m_k| < 0`).
+    #[inline]
     fn misses(&self, node: &Node) -> bool {
-        if node.behind(self.apex, self.axis) {
+        let v = node.centre - self.apex.coords;
+        let h = v.dot(self.axis);
+        if h + node.half.dot(&self.abs_axis) < -node.tolerance {
             return true;
         }
-        let c = Point3::from([0, 1, 2].map(|k| 0.5 * (node.lo[k] + node.hi[k])));
-        let v = c - self.apex;
-        let across = v - self.axis * v.dot(self.axis);
-        let len = across.norm();
-        if len.is_nan() || len <= 0.0 {
+        let across = v - self.axis * h;
+        let len2 = across.norm_squared();
+        if len2.is_nan() || len2 <= 0.0 {
             return false;
         }
-        let m = self.axis * self.cos_tilt - across * (self.sin_tilt / len);
-        node.behind(self.apex, &m)
+        let k = self.sin_tilt / len2.sqrt();
+        let m = self.axis * self.cos_tilt - across * k;
+        // v·m = cos·h − k·|across|² (across ⟂ axis).
+        self.cos_tilt * h - k * len2 + node.half.dot(&m.abs()) < -node.tolerance
     }
 
     /// The same test for a triangle: all three corners behind the plane tilted away from
@@ -147,9 +140,12 @@ fn hierarchy(triangles: &[[P3; 3]]) -> Vec<Node> {
             }
         }
         let me = nodes.len();
+        let centre = Vector3::from([0, 1, 2].map(|k| 0.5 * (lo[k] + hi[k])));
+        let half = Vector3::from([0, 1, 2].map(|k| 0.5 * (hi[k] - lo[k])));
         nodes.push(Node {
-            lo,
-            hi,
+            centre,
+            half,
+            tolerance: 1e-12 * (1.0 + centre.abs().max() + half.max()),
             start: start as u32,
             end: end as u32,
             second: 0,
