@@ -36,7 +36,8 @@ pub struct VisibilityBench {
 }
 
 /// Times the visibility matrix of `surface` for each pose count, at each thread count, with
-/// poses spread on a sphere at the sensor's standoff. Each timing is the best of `repeats`.
+/// poses spread on a sphere at the sensor's standoff. Each timing is the best of `repeats`,
+/// each on a freshly built predicate (build time reported apart).
 pub fn visibility(
     surface: &Surface,
     sensor: &Sensor,
@@ -45,7 +46,7 @@ pub fn visibility(
     repeats: usize,
 ) -> VisibilityBench {
     let t0 = Instant::now();
-    let vis = Visibility::new(surface, sensor);
+    drop(Visibility::new(surface, sensor));
     let bvh_build_seconds = t0.elapsed().as_secs_f64();
     let mut rows = Vec::new();
     for &n in pose_counts {
@@ -58,6 +59,9 @@ pub fn visibility(
             let mut best = f64::INFINITY;
             let mut visible = 0;
             for _ in 0..repeats.max(1) {
+                // A fresh predicate each time: the faces' clear cones are proved during the
+                // first columns that need them, and that belongs in the time.
+                let vis = Visibility::new(surface, sensor);
                 let start = Instant::now();
                 let m = pool.install(|| vis.matrix(&poses, &[]));
                 best = best.min(start.elapsed().as_secs_f64());

@@ -184,11 +184,12 @@ fn cosines(
     max_angle: f64,
 ) -> Vec<f64> {
     let max_angle = max_angle.min(85f64.to_radians());
+    let mut hints = Vec::new();
     apexes
         .iter()
         .zip(axes)
         .map(|(apex, axis)| {
-            let alpha = clear_angle(triangles, nodes, apex, axis, max_angle);
+            let alpha = clear_angle(triangles, nodes, apex, axis, max_angle, &mut hints);
             if alpha > 0.0 {
                 alpha.cos()
             } else {
@@ -252,12 +253,17 @@ impl ClearCones {
 /// The largest angle `≤ max_angle` (less the margin) about `axis` that no triangle comes
 /// within, seen from `apex`; 0 when none. The cone narrows as triangles are found, and
 /// prunes more.
+///
+/// `hints` holds triangles that narrowed a neighbouring face's cone: tried first, they narrow
+/// this one early so the traversal prunes more (the answer, a minimum over all triangles,
+/// does not depend on the order); on return it holds the triangles that narrowed this cone.
 fn clear_angle(
     triangles: &[[P3; 3]],
     nodes: &[Node],
     apex: &Point3<f64>,
     axis: &Vector3<f64>,
     max_angle: f64,
+    hints: &mut Vec<u32>,
 ) -> f64 {
     if nodes.is_empty() {
         return max_angle - MARGIN;
@@ -266,6 +272,17 @@ fn clear_angle(
         return 0.0;
     }
     let mut cone = Cone::new(apex, axis, max_angle - MARGIN);
+    let mut narrowed: Vec<u32> = Vec::new();
+    for &t in hints.iter() {
+        let a = smallest_angle(&triangles[t as usize], apex, axis, max_angle) - MARGIN;
+        if a < cone.alpha {
+            if a <= 0.0 {
+                return 0.0;
+            }
+            cone.narrow_to(a);
+            narrowed.push(t);
+        }
+    }
     let mut stack = Vec::with_capacity(64);
     stack.push(0usize);
     while let Some(i) = stack.pop() {
@@ -284,7 +301,8 @@ fn clear_angle(
             }
             continue;
         }
-        for t in &triangles[node.start as usize..node.end as usize] {
+        for k in node.start..node.end {
+            let t = &triangles[k as usize];
             if cone.misses_triangle(t) {
                 continue;
             }
@@ -294,11 +312,19 @@ fn clear_angle(
                     return 0.0;
                 }
                 cone.narrow_to(a);
+                narrowed.push(k);
             }
         }
     }
+    // The last few that narrowed it are the tightest.
+    let keep = narrowed.len().saturating_sub(HINTS);
+    hints.clear();
+    hints.extend_from_slice(&narrowed[keep..]);
     cone.alpha
 }
+
+/// Triangles handed from one face's proof to the next.
+const HINTS: usize = 6;
 
 /// The smallest angle `∠(x − apex, axis)` over the triangle `t`, or any value above
 /// `max_angle` when it exceeds `max_angle` (< 90°); 0 when the triangle is too close to the
