@@ -98,34 +98,31 @@ impl<'a> Cone<'a> {
     #[inline]
     fn misses(&self, node: &Node) -> bool {
         let v = node.centre - self.apex.coords;
-        let h = v.dot(self.axis);
-        if h + node.half.dot(&self.abs_axis) < -node.tolerance {
+        if v.dot(self.axis) + node.half.dot(&self.abs_axis) < -node.tolerance {
             return true;
         }
-        let across = v - self.axis * h;
-        let len2 = across.norm_squared();
-        if len2.is_nan() || len2 <= 0.0 {
-            return false;
-        }
-        let k = self.sin_tilt / len2.sqrt();
-        let m = self.axis * self.cos_tilt - across * k;
-        // v·m = cos·h − k·|across|² (across ⟂ axis).
-        self.cos_tilt * h - k * len2 + node.half.dot(&m.abs()) < -node.tolerance
+        self.tilted_normal(&v)
+            .is_some_and(|m| v.dot(&m) + node.half.dot(&m.abs()) < -node.tolerance)
     }
 
     /// The same test for a triangle: all three corners behind the plane tilted away from
     /// the triangle's centroid (the triangle is convex, so it is behind too).
     fn misses_triangle(&self, t: &[P3; 3]) -> bool {
         let w = t.map(|c| Point3::from(c) - self.apex);
-        let v = (w[0] + w[1] + w[2]) / 3.0;
-        let across = v - self.axis * v.dot(self.axis);
-        let len = across.norm();
-        if len.is_nan() || len <= 0.0 {
+        let Some(m) = self.tilted_normal(&((w[0] + w[1] + w[2]) / 3.0)) else {
             return false;
-        }
-        let m = self.axis * self.cos_tilt - across * (self.sin_tilt / len);
+        };
         let scale = 1.0 + w.iter().map(|w| w.amax()).fold(0.0, f64::max);
         w.iter().all(|w| w.dot(&m) < -1e-12 * scale)
+    }
+
+    /// The normal of the cone's bounding plane tilted (by the largest allowed tilt) away
+    /// from the direction `v` from the apex; `None` when `v` lies on the axis.
+    #[inline]
+    fn tilted_normal(&self, v: &Vector3<f64>) -> Option<Vector3<f64>> {
+        let across = v - self.axis * v.dot(self.axis);
+        let len = across.norm();
+        (len > 0.0).then(|| self.axis * self.cos_tilt - across * (self.sin_tilt / len))
     }
 }
 
@@ -166,16 +163,8 @@ fn hierarchy(triangles: &[[P3; 3]]) -> Vec<Node> {
 
 /// The cosine of each apex's certified half-angle about its axis, at most `max_angle`
 /// (radians; capped at 85°); 2.0 (no direction) where nothing could be certified.
-/// `apexes[i]` and `axes[i]` (unit) belong to one face; `triangles` is the whole part.
-pub fn clear_cone_cosines(
-    triangles: &[[P3; 3]],
-    apexes: &[Point3<f64>],
-    axes: &[Vector3<f64>],
-    max_angle: f64,
-) -> Vec<f64> {
-    cosines(triangles, &hierarchy(triangles), apexes, axes, max_angle)
-}
-
+/// `apexes[i]` and `axes[i]` (unit) belong to one face; `triangles` is the whole part, and
+/// `nodes` its hierarchy.
 fn cosines(
     triangles: &[[P3; 3]],
     nodes: &[Node],
@@ -227,7 +216,7 @@ impl ClearCones {
         self.proved.iter().filter(|c| c.get().is_some()).count()
     }
 
-    /// The cosines of cluster `k`'s faces' cones (as `clear_cone_cosines`), once proved;
+    /// The cosines of cluster `k`'s faces' cones (as `cosines`), once proved;
     /// `faces` gives their apexes and unit axes when the proof is due. `triangles` must be
     /// the mesh given to [`new`](Self::new).
     pub fn of_cluster(
@@ -470,7 +459,14 @@ mod tests {
             .map(|&i| s.centroids[i] + s.normals[i] * eps)
             .collect();
         let axes: Vec<Vector3<f64>> = faces.iter().map(|&i| s.normals[i]).collect();
-        let cosines = clear_cone_cosines(mesh.triangles(), &apexes, &axes, 61f64.to_radians());
+        let triangles = mesh.triangles();
+        let cosines = cosines(
+            triangles,
+            &hierarchy(triangles),
+            &apexes,
+            &axes,
+            61f64.to_radians(),
+        );
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
         let (mut certified, mut blocked_outside) = (0, 0);
         for (k, &c) in cosines.iter().enumerate() {
