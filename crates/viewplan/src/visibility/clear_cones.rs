@@ -29,6 +29,9 @@ use super::segment_triangle::P3;
 /// 24 both for 200 poses (coverage) and for refinement.
 const USES_BEFORE_PROOF: u32 = 2;
 
+/// The cosine that stands for "no cone": above 1, so no direction is inside it.
+pub const NO_CONE: f64 = 2.0;
+
 /// Triangles per leaf of the bounding-box hierarchy.
 const LEAF: usize = 4;
 
@@ -162,7 +165,7 @@ fn hierarchy(triangles: &[[P3; 3]]) -> Vec<Node> {
 }
 
 /// The cosine of each apex's certified half-angle about its axis, at most `max_angle`
-/// (radians; capped at 85°); 2.0 (no direction) where nothing could be certified.
+/// (radians; capped at 85°); [`NO_CONE`] where nothing could be certified.
 /// `apexes[i]` and `axes[i]` (unit) belong to one face; `triangles` is the whole part, and
 /// `nodes` its hierarchy.
 fn cosines(
@@ -182,7 +185,7 @@ fn cosines(
             if alpha > 0.0 {
                 alpha.cos()
             } else {
-                2.0
+                NO_CONE
             }
         })
         .collect()

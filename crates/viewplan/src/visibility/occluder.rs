@@ -44,9 +44,7 @@ impl OccluderShape {
             }
         })
     }
-}
 
-impl OccluderShape {
     /// A ball (centre and radius in the shape's frame) holding the whole shape.
     fn bounding_ball(&self) -> (Point3<f64>, f64) {
         match self {

@@ -10,7 +10,7 @@ use nalgebra::{Point3, Vector3};
 use rayon::prelude::*;
 
 use super::bvh::TriangleBvh;
-use super::clear_cones::ClearCones;
+use super::clear_cones::{ClearCones, NO_CONE};
 use super::face_clusters::{FaceCluster, FaceClusters};
 use super::matrix::VisibilityMatrix;
 use super::occluder::Occluder;
@@ -175,7 +175,7 @@ impl Visibility {
     ) -> bool {
         let reach = n.norm() * self.eps * (1.0 + 1e-9) + 1e-12;
         let ctx = PoseContext::for_starts_within(self, camera_in_object, occluders, (*p, reach));
-        self.visible_with(&ctx, p, n, 2.0)
+        self.visible_with(&ctx, p, n, NO_CONE)
     }
 
     /// The first of `occluders` that blocks face `face`'s shadow segment to the camera or to
@@ -219,7 +219,7 @@ impl Visibility {
         faces
             .iter()
             .map(|&i| i as usize)
-            .filter(move |&i| self.visible_with(ctx, &self.centroids[i], &self.normals[i], 2.0))
+            .filter(move |&i| self.visible_with(ctx, &self.centroids[i], &self.normals[i], NO_CONE))
     }
 
     /// The faces of `clusters` that pass the predicate, clusters out of view skipped.
@@ -242,7 +242,7 @@ impl Visibility {
                             .unzip()
                     });
                 samples.iter().enumerate().filter_map(move |(j, s)| {
-                    let clear_cos = cones.map_or(2.0, |c| c[j]);
+                    let clear_cos = cones.map_or(NO_CONE, |c| c[j]);
                     self.visible_with(ctx, &s.centroid, &s.normal, clear_cos)
                         .then_some(s.face as usize)
                 })
