@@ -7,8 +7,12 @@ use nalgebra::{Point3, Vector3};
 
 use super::{Attach, Cell, CellBody, Setup};
 use crate::geometry::{look_at, Pose};
-use crate::kinematics::{Chain, Joint, JointType, Link, Robot};
+use crate::kinematics::{default_acceleration, Chain, Joint, JointType, Link, Robot};
 use crate::shape::Shape;
+
+/// The acquisition time assumed at each pose, seconds: an assumed figure for one
+/// structured-light capture (not a datasheet's); set `exposure_time` in the cell file.
+pub const DEFAULT_EXPOSURE_TIME: f64 = 0.2;
 
 impl Cell {
     /// The built-in default cell of design §5: linear_y (±0.10 m, 0.05 m/s) → rotary_yaw
@@ -35,6 +39,7 @@ impl Cell {
                 axis: Vector3::y_axis(),
                 limits: [-0.10, 0.10],
                 velocity: 0.05,
+                acceleration: default_acceleration(0.05),
             },
             Joint {
                 name: "rotary_yaw".into(),
@@ -45,6 +50,7 @@ impl Cell {
                 axis: Vector3::z_axis(),
                 limits: [-std::f64::consts::PI, std::f64::consts::PI],
                 velocity: 60f64.to_radians(),
+                acceleration: default_acceleration(60f64.to_radians()),
             },
             Joint {
                 name: "goniometer_pitch".into(),
@@ -55,6 +61,7 @@ impl Cell {
                 axis: Vector3::x_axis(),
                 limits: [-60f64.to_radians(), 60f64.to_radians()],
                 velocity: 10f64.to_radians(),
+                acceleration: default_acceleration(10f64.to_radians()),
             },
         ];
         let robot =
@@ -130,6 +137,7 @@ impl Cell {
             ],
             clearance: 0.001,
             settle_time: 0.5,
+            exposure_time: DEFAULT_EXPOSURE_TIME,
             home: vec![0.0; 3],
         }
     }

@@ -27,7 +27,7 @@ impl Cell {
             };
             let _ = writeln!(
                 s,
-                "  {:<20} {:<9} axis {:>5.2} {:>5.2} {:>5.2}  limits {:>8.3}{unit} … {:>8.3}{unit}  speed {:.3}{unit}/s  home {:.3}{unit}",
+                "  {:<20} {:<9} axis {:>5.2} {:>5.2} {:>5.2}  limits {:>8.3}{unit} … {:>8.3}{unit}  speed {:.3}{unit}/s  acceleration {:.3}{unit}/s²  home {:.3}{unit}",
                 joint.name,
                 format!("{:?}", joint.kind).to_lowercase(),
                 joint.axis.x,
@@ -36,6 +36,7 @@ impl Cell {
                 joint.limits[0] * f,
                 joint.limits[1] * f,
                 joint.velocity * f,
+                joint.acceleration * f,
                 self.home[k] * f
             );
         }
@@ -87,8 +88,8 @@ impl Cell {
         let _ = writeln!(s, "allowed contacts: adjacent links, {:?}", self.allowed);
         let _ = writeln!(
             s,
-            "clearance: {} m, settle time: {} s",
-            self.clearance, self.settle_time
+            "clearance: {} m, settle time: {} s, exposure time: {} s",
+            self.clearance, self.settle_time, self.exposure_time
         );
         s
     }

@@ -94,6 +94,7 @@ impl Cell {
                     allowed: Vec::new(),
                     clearance: 0.001,
                     settle_time: 0.5,
+                    exposure_time: super::default_stage::DEFAULT_EXPOSURE_TIME,
                     home: vec![0.0; dof],
                 }
             }
@@ -131,6 +132,12 @@ impl Cell {
                 return Err(invalid!("key `settle_time`", "must be ≥ 0 seconds, got {s}"));
             }
             cell.settle_time = s;
+        }
+        if let Some(s) = f.exposure_time {
+            if !(s.is_finite() && s >= 0.0) {
+                return Err(invalid!("key `exposure_time`", "must be ≥ 0 seconds, got {s}"));
+            }
+            cell.exposure_time = s;
         }
         if let Some(b) = &f.base {
             cell.base_in_world = b.pose("base")?;
@@ -209,6 +216,23 @@ impl Cell {
                     ));
                 }
                 joint.velocity = v;
+                if jf.acceleration.is_none() && jf.acceleration_deg.is_none() {
+                    joint.acceleration = crate::kinematics::default_acceleration(v);
+                }
+            }
+            if let Some(a) = pick(jf.acceleration, jf.acceleration_deg, "acceleration")? {
+                if !(a > 0.0 && a.is_finite()) {
+                    return Err(invalid!(
+                        format!("joints.{name}.acceleration"),
+                        "must be a positive acceleration, got {}",
+                        if jf.acceleration_deg.is_some() {
+                            a.to_degrees()
+                        } else {
+                            a
+                        }
+                    ));
+                }
+                joint.acceleration = a;
             }
             let [lo, hi] = joint.limits;
             if !(lo.is_finite() && hi.is_finite()) {
@@ -289,6 +313,7 @@ struct CellFile {
     tip: Option<String>,
     clearance: Option<f64>,
     settle_time: Option<f64>,
+    exposure_time: Option<f64>,
     default_bodies: Option<bool>,
     base: Option<PoseFile>,
     mount: Option<PoseFile>,
@@ -368,6 +393,8 @@ struct JointFile {
     upper_deg: Option<f64>,
     velocity: Option<f64>,
     velocity_deg: Option<f64>,
+    acceleration: Option<f64>,
+    acceleration_deg: Option<f64>,
 }
 
 #[derive(Deserialize)]
@@ -476,6 +503,32 @@ impl BodyFile {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn accelerations_and_exposure_from_the_file() {
+        let dir = Path::new(".");
+        let c = Cell::from_toml_str(
+            "exposure_time = 0.35\n[joints.goniometer_pitch]\nacceleration_deg = 30\n[joints.linear_y]\nvelocity = 0.02\n",
+            dir,
+            "c.toml",
+        )
+        .unwrap();
+        assert_eq!(c.exposure_time, 0.35);
+        let acc = c.chain.accelerations();
+        assert!((acc[2] - 30f64.to_radians()).abs() < 1e-15);
+        // A new speed without an acceleration: the default, full speed in 0.5 s.
+        assert!((acc[0] - 0.04).abs() < 1e-15);
+        let e = Cell::from_toml_str("[joints.rotary_yaw]\nacceleration_deg = -5\n", dir, "c.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("joints.rotary_yaw.acceleration") && e.contains("-5"), "{e}");
+        let e = Cell::from_toml_str("[joints.linear_y]\nacceleration_deg = 5\n", dir, "c.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("prismatic"), "{e}");
+        let e = Cell::from_toml_str("exposure_time = -1\n", dir, "c.toml").unwrap_err().to_string();
+        assert!(e.contains("exposure_time"), "{e}");
+    }
 
     #[test]
     fn cell_files_errors_name_the_key() {

@@ -77,6 +77,9 @@ pub struct Cell {
     pub clearance: f64,
     /// Settle time after each move, seconds (design §7).
     pub settle_time: f64,
+    /// Time the sensor needs at each pose to acquire, seconds (design §8b); the dwell at a
+    /// pose is `settle_time + exposure_time`.
+    pub exposure_time: f64,
     /// Home configuration (start and end of the tour).
     pub home: Vec<f64>,
 }

@@ -62,6 +62,14 @@ impl Chain {
             .collect()
     }
 
+    /// Maximum accelerations, m/s² or rad/s².
+    pub fn accelerations(&self) -> Vec<f64> {
+        self.active
+            .iter()
+            .map(|&j| self.robot.joints[j].acceleration)
+            .collect()
+    }
+
     /// True when every value lies inside its limits (to 1e-9).
     pub fn within_limits(&self, q: &[f64]) -> bool {
         limit_box::contains(&self.limits(), q, 1e-9)
@@ -70,6 +78,33 @@ impl Chain {
     /// The box projection `clamp(q, q_lo, q_hi)`.
     pub fn clamp(&self, q: &[f64]) -> Vec<f64> {
         limit_box::clamp_into(&self.limits(), q)
+    }
+
+    /// The configuration with the same link poses as `q` nearest to `reference`: each
+    /// revolute value shifted by whole turns (`h(q)` is 2π-periodic in it) as close to the
+    /// reference's as the limits allow. IK on an arm with ±2π joints lands on any of these
+    /// equivalents; the nearest one makes the moves of a tour short, not whole turns.
+    pub fn nearest_equivalent(&self, q: &[f64], reference: &[f64]) -> Vec<f64> {
+        let turn = 2.0 * std::f64::consts::PI;
+        self.active
+            .iter()
+            .zip(q.iter().zip(reference))
+            .map(|(&j, (&v, &r))| {
+                let joint = &self.robot.joints[j];
+                if joint.kind != JointType::Revolute {
+                    return v;
+                }
+                let [lo, hi] = joint.limits;
+                let k = ((r - v) / turn).round();
+                // The nearest shift, or the next one towards the original if that leaves the
+                // limits; the original value when no shift fits.
+                [k, k - k.signum(), 0.0]
+                    .into_iter()
+                    .map(|k| v + k * turn)
+                    .find(|x| *x >= lo - 1e-9 && *x <= hi + 1e-9 && (x - r).abs() < (v - r).abs() - 1e-12)
+                    .unwrap_or(v)
+            })
+            .collect()
     }
 
     /// A value for every robot joint: `q` on the active joints, zero elsewhere.
@@ -129,6 +164,25 @@ mod tests {
                 .max()
                 < 1e-12
         );
+    }
+
+    #[test]
+    #[ignore = "reads ../shared/robots: run with `cargo test -- --ignored` beside ../shared"]
+    fn nearest_equivalent_keeps_the_pose_and_shortens_the_move() {
+        let robot = Robot::from_urdf_file(&shared_path("robots/ur5/ur5.urdf")).unwrap();
+        let chain = Chain::new(robot, "tool0").unwrap();
+        let home = [0.0, -1.57, 1.57, -1.57, -1.57, 0.0];
+        let q = [-4.42, 5.69, 2.09, -1.03, 4.28, -3.56];
+        let e = chain.nearest_equivalent(&q, &home);
+        let turn = 2.0 * std::f64::consts::PI;
+        // By hand: −4.42 + 2π, 5.69 − 2π, 2.09 stays, −1.03 stays, 4.28 − 2π, −3.56 + 2π.
+        let want = [-4.42 + turn, 5.69 - turn, 2.09, -1.03, 4.28 - turn, -3.56 + turn];
+        for (a, b) in e.iter().zip(&want) {
+            assert!((a - b).abs() < 1e-12, "{e:?}");
+        }
+        let (h1, h2) = (chain.tip_pose(&q), chain.tip_pose(&e));
+        assert!((h1.to_homogeneous() - h2.to_homogeneous()).abs().max() < 1e-12);
+        assert!(chain.within_limits(&e));
     }
 
     #[test]

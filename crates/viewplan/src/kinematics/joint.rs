@@ -31,6 +31,15 @@ pub struct Joint {
     pub limits: [f64; 2],
     /// Maximum speed, m/s or rad/s.
     pub velocity: f64,
+    /// Maximum acceleration, m/s² or rad/s² (URDF has none: see [`default_acceleration`]).
+    pub acceleration: f64,
+}
+
+/// The acceleration assumed where neither the URDF nor the cell file gives one: full speed
+/// in half a second, a moderate figure for stages and arms alike (UR's own `movej` default
+/// is 1.4 rad/s² at 1.05 rad/s, i.e. 0.75 s). Set `acceleration` in the cell file for yours.
+pub fn default_acceleration(velocity: f64) -> f64 {
+    2.0 * velocity
 }
 
 impl Joint {
@@ -74,6 +83,7 @@ mod tests {
             axis: Vector3::x_axis(),
             limits: [-1.0, 1.0],
             velocity: 1.0,
+            acceleration: 2.0,
         };
         // Revolute 90° about x after lifting 0.1 m: y → z, the origin stays at (0, 0, 0.1).
         let h = j.transform(std::f64::consts::FRAC_PI_2);

@@ -11,6 +11,6 @@ mod urdf;
 
 pub use chain::Chain;
 pub use inspection_ik::{fit_view, ik_seeds, ViewFit, ViewTarget};
-pub use joint::{Joint, JointType, Link, LinkShape};
+pub use joint::{default_acceleration, Joint, JointType, Link, LinkShape};
 pub use lm::{levenberg_marquardt, LmOptions};
 pub use robot::{Robot, RobotError, RobotProblem};

@@ -138,6 +138,7 @@ impl Robot {
                 axis,
                 limits,
                 velocity,
+                acceleration: super::joint::default_acceleration(velocity),
             });
         }
         Robot::new(&urdf.name, links, joints)
