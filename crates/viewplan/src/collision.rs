@@ -93,6 +93,15 @@ pub struct CollisionModel {
     allowed_bodies: HashSet<(usize, usize)>,
     /// Minimum distance between checked bodies, metres.
     pub clearance: f64,
+    /// Per body, the convex hull of a triangle-mesh body (the part): a distance to it is a
+    /// lower bound of the distance to the mesh, at the cost of one GJK instead of a BVH
+    /// search over triangles.
+    hulls: Vec<Option<SharedShape>>,
+}
+
+/// Distance between two balls' surfaces (negative when they overlap).
+fn sphere_gap(a: &(nalgebra::Point3<f64>, f64), b: &(nalgebra::Point3<f64>, f64)) -> f64 {
+    (a.0 - b.0).norm() - a.1 - b.1
 }
 
 fn ordered(a: usize, b: usize) -> (usize, usize) {
@@ -101,7 +110,16 @@ fn ordered(a: usize, b: usize) -> (usize, usize) {
 
 impl CollisionModel {
     pub fn new(bodies: Vec<CollisionBody>, clearance: f64) -> Self {
+        let hulls = bodies
+            .iter()
+            .map(|b| {
+                b.shape
+                    .as_trimesh()
+                    .and_then(|m| SharedShape::convex_hull(m.vertices()))
+            })
+            .collect();
         CollisionModel {
+            hulls,
             bodies,
             allowed_groups: HashSet::new(),
             allowed_bodies: HashSet::new(),
@@ -129,6 +147,101 @@ impl CollisionModel {
         ga != gb
             && !self.allowed_groups.contains(&ordered(ga, gb))
             && !self.allowed_bodies.contains(&ordered(a, b))
+    }
+
+    /// The checked pairs that could come closer than the clearance during a move, given each
+    /// body's pose at its start and how far each can travel during it (`travel`, metres):
+    /// those whose bounding spheres are not kept apart by more than the clearance plus the
+    /// travel of both (design §8b). The others need no check anywhere on the move.
+    pub fn pairs_within_reach(&self, poses: &[Pose], travel: &[f64]) -> Vec<(usize, usize)> {
+        let spheres = self.spheres(poses);
+        let mut pairs = Vec::new();
+        for a in 0..self.bodies.len() {
+            for b in a + 1..self.bodies.len() {
+                if self.checked(a, b)
+                    && sphere_gap(&spheres[a], &spheres[b]) <= self.clearance + travel[a] + travel[b]
+                {
+                    pairs.push((a, b));
+                }
+            }
+        }
+        pairs
+    }
+
+    /// Each body's bounding sphere (centre, radius) at `poses`.
+    fn spheres(&self, poses: &[Pose]) -> Vec<(nalgebra::Point3<f64>, f64)> {
+        poses
+            .iter()
+            .zip(&self.bodies)
+            .map(|(p, b)| {
+                let s = b.shape.compute_local_bounding_sphere();
+                let c = s.center();
+                (
+                    p * nalgebra::Point3::new(c.x as f64, c.y as f64, c.z as f64),
+                    s.radius() as f64,
+                )
+            })
+            .collect()
+    }
+
+    /// Design §8b, conservative advancement over `pairs`: given each body's pose and how far
+    /// each can travel per unit of a move's progress (`travel`, metres), the largest
+    /// progress step over which no pair can come closer than the clearance —
+    /// `min over pairs of (d − clearance) / (travel_a + travel_b)` — or the first pair that
+    /// is already closer. Steps are refined only between `min_step` (the caller steps at
+    /// least that far anyway) and `max_step` (what is left of the move). Bounding spheres
+    /// give a lower bound on `d` first; the exact distance is computed only where that bound
+    /// does not already settle it.
+    pub fn safe_advance(
+        &self,
+        poses: &[Pose],
+        pairs: &[(usize, usize)],
+        travel: &[f64],
+        min_step: f64,
+        max_step: f64,
+    ) -> Result<f64, (usize, usize)> {
+        let spheres = self.spheres(poses);
+        let c = self.clearance;
+        let mut best = f64::INFINITY;
+        for &(a, b) in pairs {
+            let rate = travel[a] + travel[b];
+            let lower = sphere_gap(&spheres[a], &spheres[b]);
+            if lower > c && (rate == 0.0 || (lower - c) / rate >= best.min(max_step) || best <= min_step) {
+                // The spheres alone prove this pair free for as far as it matters.
+                if rate > 0.0 {
+                    best = best.min((lower - c) / rate);
+                }
+                continue;
+            }
+            let (pa, pb) = (to_parry(&poses[a]), to_parry(&poses[b]));
+            let settled = |d: f64, best: f64| {
+                d > c && (rate == 0.0 || (d - c) / rate >= best.min(max_step) || best <= min_step)
+            };
+            if self.hulls[a].is_some() || self.hulls[b].is_some() {
+                let hull = |k: usize| self.hulls[k].as_ref().unwrap_or(&self.bodies[k].shape);
+                if let Ok(d) = parry3d::query::distance(&pa, &*hull(a).0, &pb, &*hull(b).0) {
+                    let d = d.distance as f64;
+                    if settled(d, best) {
+                        if rate > 0.0 {
+                            best = best.min((d - c) / rate);
+                        }
+                        continue;
+                    }
+                }
+            }
+            let d = parry3d::query::distance(&pa, &*self.bodies[a].shape.0, &pb, &*self.bodies[b].shape.0);
+            match d {
+                Ok(d) if d.distance as f64 > c => {
+                    if rate > 0.0 {
+                        best = best.min((d.distance as f64 - c) / rate);
+                    }
+                }
+                // Closer than the clearance, or a pair parry cannot measure: a collision
+                // (never silently pass an unchecked pair).
+                _ => return Err((a, b)),
+            }
+        }
+        Ok(best)
     }
 
     /// The first checked pair closer than the clearance, given each body's pose in a common

@@ -271,15 +271,74 @@ impl CellModel {
             .collect()
     }
 
-    /// The first pair of bodies closer than the clearance at `q`, by name.
-    pub fn collision(&self, q: &[f64]) -> Option<(String, String)> {
+    /// Per collision body, what carries it and how far from that frame's origin it reaches:
+    /// `(Some(link), r)` for a body moving with `link` (the part counts as riding on the tip
+    /// in a moving-object cell) inside a ball of radius `r` metres about the link frame's
+    /// origin; `(None, r)` for a body fixed in the world. The bound of design §8b on how far
+    /// a body point can travel during a move is built from these.
+    pub fn body_reach(&self) -> Vec<(Option<usize>, f64)> {
+        self.body_frames
+            .iter()
+            .zip(&self.collision.bodies)
+            .map(|((frame, origin), body)| {
+                let ball = body.shape.compute_local_bounding_sphere();
+                let c = ball.center();
+                let centre = nalgebra::Point3::new(c.x as f64, c.y as f64, c.z as f64);
+                let carried = |link: usize, offset: &Pose| {
+                    let r = (offset * origin * centre).coords.norm() + ball.radius() as f64;
+                    (Some(link), r)
+                };
+                match frame {
+                    Frame::World => (None, (origin * centre).coords.norm() + ball.radius() as f64),
+                    Frame::Link(l) => carried(*l, &Pose::identity()),
+                    Frame::Object => match self.cell.setup {
+                        Setup::MovingObject => carried(self.cell.chain.tip, &self.object_mount),
+                        Setup::MovingSensor => (None, 0.0),
+                    },
+                }
+            })
+            .collect()
+    }
+
+    /// The pairs of bodies that could come closer than the clearance on a move starting at
+    /// `q` along which each body travels at most `travel` metres ([`body_reach`](Self::body_reach)
+    /// order); see [`CollisionModel::pairs_within_reach`].
+    pub fn pairs_within_reach(&self, q: &[f64], travel: &[f64]) -> Vec<(usize, usize)> {
+        self.collision.pairs_within_reach(&self.body_poses(q), travel)
+    }
+
+    /// Conservative advancement at `q` over `pairs` (design §8b,
+    /// [`CollisionModel::safe_advance`]): `travel` holds each body's travel per unit of
+    /// progress. The safe progress step, or the colliding pair by name.
+    pub fn safe_advance(
+        &self,
+        q: &[f64],
+        pairs: &[(usize, usize)],
+        travel: &[f64],
+        min_step: f64,
+        max_step: f64,
+    ) -> Result<f64, (String, String)> {
+        self.collision
+            .safe_advance(&self.body_poses(q), pairs, travel, min_step, max_step)
+            .map_err(|(a, b)| {
+                (
+                    self.collision.bodies[a].name.clone(),
+                    self.collision.bodies[b].name.clone(),
+                )
+            })
+    }
+
+    fn body_poses(&self, q: &[f64]) -> Vec<Pose> {
         let (links, object) = self.frame_poses(q);
-        let poses: Vec<Pose> = self
-            .body_frames
+        self.body_frames
             .iter()
             .map(|(f, origin)| Self::frame_pose(*f, &links, &object) * origin)
-            .collect();
-        self.collision.first_collision(&poses).map(|(a, b)| {
+            .collect()
+    }
+
+    /// The first pair of bodies closer than the clearance at `q`, by name.
+    pub fn collision(&self, q: &[f64]) -> Option<(String, String)> {
+        self.collision.first_collision(&self.body_poses(q)).map(|(a, b)| {
             (
                 self.collision.bodies[a].name.clone(),
                 self.collision.bodies[b].name.clone(),
