@@ -187,14 +187,29 @@ fn local_search(c: &[Vec<f64>], order: &mut Vec<usize>) {
     }
 }
 
-/// The visiting order of `configs`, from `home` and back.
+/// The visiting order of `configs`, from `home` and back, with the move time of
+/// [`move_time`].
 pub fn plan_tour(home: &[f64], configs: &[Vec<f64>], velocities: &[f64], opts: &TourOptions) -> Tour {
-    let c = costs(home, configs, velocities, opts.settle_time);
-    let k = configs.len();
+    plan_tour_over(&costs(home, configs, velocities, opts.settle_time), opts)
+}
+
+/// The visiting order over a cost matrix: `c[a][b]` is the time from node `a` to node `b`,
+/// node 0 home, node `i + 1` configuration `i` (`settle_time` of the options is not used:
+/// the costs hold everything). Costs need not be symmetric.
+pub fn plan_tour_over(c: &[Vec<f64>], opts: &TourOptions) -> Tour {
+    let k = c.len().saturating_sub(1);
+    if k == 0 {
+        return Tour {
+            order: Vec::new(),
+            time: 0.0,
+            unordered_time: 0.0,
+            exact: true,
+        };
+    }
     let given: Vec<usize> = (1..=k).collect();
-    let unordered_time = length(&c, &given);
+    let unordered_time = length(c, &given);
     let (nodes, exact) = if k <= opts.exact_up_to {
-        (held_karp(&c), true)
+        (held_karp(c), true)
     } else {
         let mut starts = vec![given.clone()];
         // Nearest neighbour from home.
@@ -219,15 +234,15 @@ pub fn plan_tour(home: &[f64], configs: &[Vec<f64>], velocities: &[f64], opts: &
         }
         let mut best: Option<(f64, Vec<usize>)> = None;
         for mut s in starts {
-            local_search(&c, &mut s);
-            let l = length(&c, &s);
+            local_search(c, &mut s);
+            let l = length(c, &s);
             if best.as_ref().is_none_or(|(b, _)| l < *b - 1e-12) {
                 best = Some((l, s));
             }
         }
         (best.map(|b| b.1).unwrap_or_default(), false)
     };
-    let time = length(&c, &nodes);
+    let time = length(c, &nodes);
     Tour {
         order: nodes.into_iter().map(|n| n - 1).collect(),
         time,
