@@ -136,6 +136,7 @@ pub fn table_plan(
         // The table has its own ceiling column.
         reachable: None,
         global: Default::default(),
+        execution: Default::default(),
     };
     Ok(run(inputs, &options, &Quiet)?)
 }

@@ -127,10 +127,28 @@ pub fn run(args: &PlanArgs) -> Result<()> {
             w.poses, w.rounds
         ))
     );
+    let m = &plan.moves;
+    let (straight, planned, blocked) = m.counts();
     println!(
-        "tour: {:.1} s (given order {:.1} s)",
-        plan.tour.time, plan.tour.unordered_time
+        "tour: {:.1} s with {:.2} s at each pose (given order {:.1} s); moves: {straight} straight, {planned} planned around obstacles, {blocked} blocked — every move checked at {:.1} mm ({} configurations)",
+        plan.tour.time,
+        m.dwell,
+        plan.tour.unordered_time,
+        1e3 * m.resolution,
+        m.configurations_checked
     );
+    if !m.unreachable.is_empty() {
+        let steps: Vec<String> = m
+            .unreachable
+            .iter()
+            .filter_map(|&c| plan.tour.order.iter().position(|&o| o == c))
+            .map(|p| (p + 1).to_string())
+            .collect();
+        eprintln!(
+            "warning: no collision-free path was found to the pose(s) at step {} in this order; plan.json lists the blocked moves (raise the planning budget, or move the cell's bodies)",
+            steps.join(", ")
+        );
+    }
     let t = &plan.times;
     println!(
         "time: setup {:.2} s, candidates {:.2} s, feasibility {:.2} s, reachable {:.2} s, refinement {:.2} s, cover {:.2} s, tour {:.3} s, report {:.2} s",

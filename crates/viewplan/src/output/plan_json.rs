@@ -10,10 +10,32 @@ use serde::Serialize;
 use super::stage_json::MeshSummary;
 use crate::feasibility::Reason;
 use crate::geometry::{pose_to_rows, quaternion_wxyz, RowMajor4};
+use crate::motion::MoveKind;
 use crate::pipeline::{Plan, StageTimes};
 use crate::refine::PoseOrigin;
 use crate::shape::PlacedShape;
 use crate::visibility::Coverage;
+
+/// The schema plan.json declares; readers of plan.json (e.g. `export`) accept only this one.
+pub const PLAN_SCHEMA: &str = "viewplan-plan/2";
+
+/// One move of the tour in plan.json.
+#[derive(Serialize)]
+pub struct PlanMove {
+    /// `home` or the step (from 1) the move leaves.
+    pub from: serde_json::Value,
+    /// `home` or the step the move reaches.
+    pub to: serde_json::Value,
+    pub kind: MoveKind,
+    /// Seconds, the robot at rest at each via-point.
+    pub duration: f64,
+    /// Configurations between the ends (empty for a straight move), chain order.
+    pub via_points: Vec<Vec<f64>>,
+    /// Seconds of each segment: one more than there are via-points.
+    pub segment_durations: Vec<f64>,
+    /// The bodies the straight move would hit, when it would.
+    pub straight_collision: Option<(String, String)>,
+}
 
 /// One pose of the plan, in visiting order.
 #[derive(Serialize)]
@@ -40,6 +62,8 @@ pub struct PlanPose {
     pub coverage_after: Coverage,
     /// The cell's occluders at this configuration, in the object frame.
     pub occluders: Vec<PlacedShape>,
+    /// Seconds spent at the pose (settle plus exposure).
+    pub dwell: f64,
 }
 
 /// `plan.json` (documented in docs/plan-schema.md).
@@ -50,6 +74,8 @@ pub struct PlanDocument {
     pub inputs: serde_json::Value,
     pub totals: serde_json::Value,
     pub poses: Vec<PlanPose>,
+    /// home → step 1 → … → home.
+    pub moves: Vec<PlanMove>,
     pub stage_seconds: StageTimes,
 }
 
@@ -83,6 +109,7 @@ impl PlanDocument {
                     faces_newly_covered: s.newly_seen,
                     coverage_after: s.coverage_after,
                     occluders: model.placed_occluder_shapes(q),
+                    dwell: plan.moves.dwell,
                 }
             })
             .collect();
@@ -98,7 +125,8 @@ impl PlanDocument {
             "cell": {
                 "name": cell.name, "source": cell.source, "setup": cell.setup, "joints": names,
                 "limits": cell.chain.limits(), "velocities": cell.chain.velocities(), "home": cell.home,
-                "settle_time": cell.settle_time, "clearance": cell.clearance,
+                "accelerations": cell.chain.accelerations(), "settle_time": cell.settle_time,
+                "exposure_time": cell.exposure_time, "clearance": cell.clearance,
                 "tip_link": cell.chain.robot.links[cell.chain.tip].name,
             },
             "method": o.method,
@@ -130,6 +158,7 @@ impl PlanDocument {
             "tour_time": plan.tour.time,
             "unordered_time": plan.tour.unordered_time,
             "tour_exact": plan.tour.exact,
+            "motion": motion_totals(plan),
             "ilp": {
                 "status": c.status, "lp_bound": c.lp_bound, "dual_bound": c.dual_bound, "gap": c.gap,
                 "greedy_size": c.greedy.len(), "rows": c.rows, "unique_rows": c.unique_rows,
@@ -138,16 +167,54 @@ impl PlanDocument {
             "objective_evaluations": r.objective_evaluations,
             "global": plan.global,
         });
+        let k = plan.visiting_order.len();
+        let stop = |i: usize| -> serde_json::Value {
+            if i == 0 || i == k + 1 {
+                "home".into()
+            } else {
+                i.into()
+            }
+        };
+        let moves = plan
+            .moves
+            .moves
+            .iter()
+            .enumerate()
+            .map(|(i, m)| PlanMove {
+                from: stop(i),
+                to: stop(i + 1),
+                kind: m.kind,
+                duration: m.duration(),
+                via_points: m.via_points().to_vec(),
+                segment_durations: m.segments.iter().map(|s| s.duration).collect(),
+                straight_collision: m.straight_collision.clone(),
+            })
+            .collect();
         PlanDocument {
-            schema: "viewplan-plan/1",
+            schema: PLAN_SCHEMA,
             viewplan_version: env!("CARGO_PKG_VERSION"),
             inputs,
             totals,
             poses,
+            moves,
             stage_seconds: StageTimes {
                 report: report_seconds,
                 ..plan.times.clone()
             },
         }
     }
+}
+
+/// `totals.motion`: how the tour's moves were checked and what they need.
+fn motion_totals(plan: &Plan) -> serde_json::Value {
+    let m = &plan.moves;
+    let (straight, planned, blocked) = m.counts();
+    // Steps (from 1) of the poses a blocked move leads to.
+    let step_of = |config: usize| plan.tour.order.iter().position(|&c| c == config).map(|p| p + 1);
+    serde_json::json!({
+        "moves": m.moves.len(), "straight": straight, "planned": planned, "blocked": blocked,
+        "unreachable_steps": m.unreachable.iter().filter_map(|&c| step_of(c)).collect::<Vec<_>>(),
+        "dwell": m.dwell, "resolution": m.resolution, "rounds": m.rounds,
+        "pairs_checked": m.pairs_checked, "configurations_checked": m.configurations_checked,
+    })
 }

@@ -111,7 +111,17 @@ pub fn report_html(plan: &Plan, steps: &[PlanStep], colors: &[[u8; 3]]) -> Strin
         }),
         ("faces left uncovered", format!("{uncovered} ({} seen by no pose of the refined set)", c.uncoverable.len())),
         ("set cover", format!("{:?}, LP bound {:.2}, gap {:.2} %, greedy {} poses, rows {} → {} → {}", c.status, c.lp_bound, 100.0 * c.gap, c.greedy.len(), c.rows, c.unique_rows, c.reduced_rows)),
-        ("tour", format!("{:.1} s ({} order; given order {:.1} s)", plan.tour.time, if plan.tour.exact { "exact" } else { "heuristic" }, plan.tour.unordered_time)),
+        ("tour", {
+            let (straight, planned, blocked) = plan.moves.counts();
+            format!(
+                "{:.1} s of moves and dwells ({} order; given order {:.1} s); {} moves: {straight} straight, {planned} planned around obstacles, {blocked} blocked; {:.2} s at each pose",
+                plan.tour.time,
+                if plan.tour.exact { "exact" } else { "heuristic" },
+                plan.tour.unordered_time,
+                plan.moves.moves.len(),
+                plan.moves.dwell
+            )
+        }),
         ("stage times", format!(
             "setup {:.2} s, candidates {:.2} s, feasibility {:.2} s, reachable surface {:.2} s, refinement {:.2} s, set cover {:.2} s, tour {:.3} s",
             t.setup, t.candidates, t.feasibility, t.reachable, t.refine, t.cover, t.tour
@@ -154,6 +164,34 @@ pub fn report_html(plan: &Plan, steps: &[PlanStep], colors: &[[u8; 3]]) -> Strin
             )
         })
         .collect();
+    let stop = |i: usize| {
+        if i == 0 || i == steps.len() + 1 {
+            "home".to_string()
+        } else {
+            i.to_string()
+        }
+    };
+    let move_rows: Vec<String> = plan
+        .moves
+        .moves
+        .iter()
+        .enumerate()
+        .map(|(i, m)| {
+            let hit = m
+                .straight_collision
+                .as_ref()
+                .map_or(String::new(), |(a, b)| format!("{a} / {b}"));
+            format!(
+                "<tr><td>{} → {}</td><td>{:?}</td><td>{:.2} s</td><td>{}</td><td>{}</td></tr>",
+                stop(i),
+                stop(i + 1),
+                m.kind,
+                m.duration(),
+                m.via_points().len(),
+                esc(&hit)
+            )
+        })
+        .collect();
     let count: Vec<f64> = steps.iter().map(|s| 100.0 * s.coverage_after.count).collect();
     let area: Vec<f64> = steps.iter().map(|s| 100.0 * s.coverage_after.area).collect();
     let plot = coverage_plot_svg(&count, &area);
@@ -182,6 +220,11 @@ figcaption {{ text-align: center; font-size: 90%; }}
 <table><tr><th>#</th><th>sensor view</th><th>joints</th><th>origin</th><th>faces seen</th><th>newly covered</th><th>coverage after</th></tr>
 {rows}
 </table>
+<h2>Moves</h2>
+<p>Every move is checked for collisions at samples no body point travels more than {resolution:.1} mm between; a blocked straight move is planned around (via-points in plan.json). Durations are synchronised trapezoidal profiles; the robot then dwells {dwell:.2} s at the pose.</p>
+<table><tr><th>move</th><th>kind</th><th>duration</th><th>via-points</th><th>the straight move would hit</th></tr>
+{move_rows}
+</table>
 <p>viewplan {version}</p>
 </body></html>
 "#,
@@ -190,6 +233,9 @@ figcaption {{ text-align: center; font-size: 90%; }}
         views = views.join("\n"),
         plot = plot,
         rows = rows.join("\n"),
+        move_rows = move_rows.join("\n"),
+        resolution = 1e3 * plan.moves.resolution,
+        dwell = plan.moves.dwell,
         version = env!("CARGO_PKG_VERSION"),
     )
 }

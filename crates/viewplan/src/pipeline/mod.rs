@@ -13,10 +13,11 @@ use crate::cover;
 use crate::error::Error;
 use crate::feasibility::FeasibleSet;
 use crate::global::{self, GlobalOptions};
+use crate::motion::{plan_executable_tour, ExecutionOptions};
 use crate::reachable;
 use crate::refine::{self, Method, PosePool};
 use crate::scene::Scene;
-use crate::tour::{plan_tour, TourOptions};
+use crate::tour::TourOptions;
 use crate::visibility::Coverage;
 
 pub use options::{PlanInputs, PlanOptions, StageTimes};
@@ -146,22 +147,29 @@ pub fn run(inputs: PlanInputs, options: &PlanOptions, progress: &dyn Progress) -
             (cover, None)
         }
     };
-    progress.start("tour", 1);
+    progress.start("tour and moves", 1);
     let t = Instant::now();
+    // Each chosen configuration as its whole-turn equivalent nearest home: the same pose
+    // and the same view, with moves that do not spin joints through needless turns.
+    let chain = checked.scene.model.chain();
+    let home = checked.scene.model.cell.home.clone();
+    for &k in &cover.chosen {
+        refinement.pool.q[k] = chain.nearest_equivalent(&refinement.pool.q[k], &home);
+    }
     let configs: Vec<Vec<f64>> = cover
         .chosen
         .iter()
         .map(|&k| refinement.pool.q[k].clone())
         .collect();
-    let cell = &checked.scene.model.cell;
-    let tour = plan_tour(
-        &cell.home,
+    let (tour, moves) = plan_executable_tour(
+        &checked.scene.model,
         &configs,
-        &cell.chain.velocities(),
-        &TourOptions {
-            settle_time: cell.settle_time,
-            seed: checked.seed,
-            ..Default::default()
+        &ExecutionOptions {
+            tour: TourOptions {
+                seed: checked.seed,
+                ..Default::default()
+            },
+            ..options.execution
         },
     );
     let visiting_order = tour.order.iter().map(|&i| cover.chosen[i]).collect();
@@ -174,6 +182,7 @@ pub fn run(inputs: PlanInputs, options: &PlanOptions, progress: &dyn Progress) -
         cover,
         visiting_order,
         tour,
+        moves,
         reachable,
         global: global_report,
         options: *options,

@@ -7,6 +7,7 @@ use crate::cell::Cell;
 use crate::cover::CoverOptions;
 use crate::error::Error;
 use crate::global::GlobalOptions;
+use crate::motion::ExecutionOptions;
 use crate::reachable::ReachOptions;
 use crate::refine::RefineOptions;
 use crate::sensor::Sensor;
@@ -35,6 +36,8 @@ pub struct PlanOptions {
     pub reachable: Option<ReachOptions>,
     /// The global method's options (used when `refine.method` is global).
     pub global: GlobalOptions,
+    /// How moves are checked and planned (design §8b); its tour seed is the plan's.
+    pub execution: ExecutionOptions,
 }
 
 impl Default for PlanOptions {
@@ -47,6 +50,7 @@ impl Default for PlanOptions {
             cover: CoverOptions::default(),
             reachable: Some(ReachOptions::default()),
             global: GlobalOptions::default(),
+            execution: ExecutionOptions::default(),
         }
     }
 }

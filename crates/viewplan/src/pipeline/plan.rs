@@ -6,6 +6,7 @@ use super::{CheckedCandidates, PlanOptions, StageTimes};
 use crate::bitset::BitSet;
 use crate::cover::CoverSolution;
 use crate::global::GlobalReport;
+use crate::motion::TourMoves;
 use crate::reachable::ReachableSurface;
 use crate::refine::Refinement;
 use crate::scene::Scene;
@@ -20,6 +21,8 @@ pub struct Plan {
     /// Indices into the refined pool, in visiting order.
     pub visiting_order: Vec<usize>,
     pub tour: Tour,
+    /// The tour's moves, checked, planned around obstacles and timed (design §8b).
+    pub moves: TourMoves,
     /// The cell's reachable surface, when it was estimated.
     pub reachable: Option<ReachableSurface>,
     /// What the global method did, when it ran.
