@@ -32,6 +32,9 @@ enum Command {
     /// Plans the inspection: candidates, feasibility, refinement, set cover and tour; writes
     /// plan.json, coverage.ply, coverage.glb and report.html into --out.
     Plan(commands::plan::PlanArgs),
+    /// Writes a plan as a robot program or trajectory: joint-trajectory (ROS 2 YAML), csv,
+    /// urscript (UR) or rapid (ABB).
+    Export(commands::export::ExportArgs),
     /// The cell's reachable surface: what any plan in this cell can see, and why the rest of
     /// the part is not reached.
     Ceiling(commands::ceiling::CeilingArgs),
@@ -63,6 +66,7 @@ fn main() -> ExitCode {
         Command::Cell(c) => commands::cell::run(c),
         Command::Refine(a) => commands::refine::run(a),
         Command::Plan(a) => commands::plan::run(a),
+        Command::Export(a) => commands::export::run(a),
         Command::Example { name, out } => commands::example::run(name, out),
     };
     match result {

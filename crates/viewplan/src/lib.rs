@@ -28,8 +28,10 @@
 //! | [`refine`] | BC, WS, BO of eq. 15b (§6) |
 //! | [`cover`] | exact set cover (§7) |
 //! | [`tour`] | the visiting order (§7) |
+//! | [`motion`] | checked, planned and timed moves between the poses (§8b) |
 //! | [`pipeline`] | the stages in order, the [`pipeline::Plan`] (§8) |
 //! | [`output`] | plan.json, PLY / glTF, the HTML report, atomic writes (§8) |
+//! | [`export`] | plan.json read back; robot programs and trajectories (§8b) |
 //!
 //! Conventions (design §2): SI units, `H_A_B` is frame B in frame A, camera `z` is the
 //! viewing direction, `y` the up vector, `x = y × z`.
@@ -66,9 +68,13 @@ pub mod cover;
 pub mod global;
 pub mod tour;
 
+pub mod motion;
+
 pub mod pipeline;
 
 pub mod output;
+
+pub mod export;
 
 #[cfg(test)]
 mod test_support;

@@ -5,5 +5,6 @@ pub mod ceiling;
 pub mod cell;
 pub mod coverage;
 pub mod example;
+pub mod export;
 pub mod plan;
 pub mod refine;
