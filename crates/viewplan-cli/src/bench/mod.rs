@@ -3,6 +3,7 @@
 
 mod data;
 mod manifest;
+mod motion;
 mod refine;
 mod table1;
 mod table_format;
@@ -63,6 +64,21 @@ pub enum BenchCommand {
         /// BO iterations per pose.
         #[arg(long, default_value_t = 60)]
         iterations: usize,
+    },
+    /// Times the move stage (checks, planning around obstacles, timing) for the poses of a
+    /// plan.json, with the part and cell given as for `plan`.
+    Motion {
+        #[command(flatten)]
+        mesh: crate::args::MeshArgs,
+        /// Cell file the plan was made in (default: the built-in stage).
+        #[arg(long)]
+        cell: Option<PathBuf>,
+        /// plan.json whose poses are visited.
+        #[arg(long)]
+        plan: PathBuf,
+        /// Thread counts to time.
+        #[arg(long, value_delimiter = ',', default_value = "2")]
+        threads: Vec<usize>,
     },
     /// Times the visibility matrix on the rabbit (or a built-in dense mesh) × 50, 200, 1000 poses.
     Visibility {
@@ -133,6 +149,12 @@ pub fn run(cmd: &BenchCommand) -> Result<()> {
             seed,
             iterations,
         } => refine::run(*ipcs, *seed, *iterations),
+        BenchCommand::Motion {
+            mesh,
+            cell,
+            plan,
+            threads,
+        } => motion::run(mesh, cell, plan, threads),
         BenchCommand::Visibility {
             poses,
             threads,
