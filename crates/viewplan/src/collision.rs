@@ -220,7 +220,8 @@ impl CollisionModel {
             if self.hulls[a].is_some() || self.hulls[b].is_some() {
                 let hull = |k: usize| self.hulls[k].as_ref().unwrap_or(&self.bodies[k].shape);
                 if let Ok(d) = parry3d::query::distance(&pa, &*hull(a).0, &pb, &*hull(b).0) {
-                    let d = d.distance as f64;
+                    // Less a micrometre: GJK's distance may exceed the true one in its last digits.
+                    let d = d.distance as f64 - 1e-6;
                     if settled(d, best) {
                         if rate > 0.0 {
                             best = best.min((d - c) / rate);
@@ -231,14 +232,24 @@ impl CollisionModel {
             }
             let d = parry3d::query::distance(&pa, &*self.bodies[a].shape.0, &pb, &*self.bodies[b].shape.0);
             match d {
-                Ok(d) if d.distance as f64 > c => {
+                // Near the clearance the verdict is the pose check's own (GJK distances and
+                // closest points can disagree in the last digits): a sample passes here
+                // exactly when it passes `first_collision`.
+                Ok(d) if d.distance as f64 <= 2.0 * c.max(1e-4) => {
+                    if self.pair_collides(&pa, a, &pb, b) {
+                        return Err((a, b));
+                    }
+                    if rate > 0.0 {
+                        best = best.min((d.distance as f64 - c).max(0.0) / rate);
+                    }
+                }
+                Ok(d) => {
                     if rate > 0.0 {
                         best = best.min((d.distance as f64 - c) / rate);
                     }
                 }
-                // Closer than the clearance, or a pair parry cannot measure: a collision
-                // (never silently pass an unchecked pair).
-                _ => return Err((a, b)),
+                // A pair parry cannot measure: a collision (never silently pass it).
+                Err(_) => return Err((a, b)),
             }
         }
         Ok(best)
@@ -248,41 +259,29 @@ impl CollisionModel {
     /// frame; `None` when the configuration is collision-free.
     pub fn first_collision(&self, poses: &[Pose]) -> Option<(usize, usize)> {
         let pp: Vec<PPose> = poses.iter().map(to_parry).collect();
-        let margin = self.clearance as f32;
         for a in 0..self.bodies.len() {
             for b in a + 1..self.bodies.len() {
-                if !self.checked(a, b) {
-                    continue;
-                }
-                let res = closest_points(
-                    &pp[a],
-                    &*self.bodies[a].shape.0,
-                    &pp[b],
-                    &*self.bodies[b].shape.0,
-                    margin,
-                );
-                match res {
-                    Ok(ClosestPoints::Disjoint) => {}
-                    Ok(_) => return Some((a, b)),
-                    // parry has no query for this pair of shape classes: fall back to the
-                    // distance query, and failing that, report a collision (never silently
-                    // pass an unchecked pair).
-                    Err(_) => {
-                        let d = parry3d::query::distance(
-                            &pp[a],
-                            &*self.bodies[a].shape.0,
-                            &pp[b],
-                            &*self.bodies[b].shape.0,
-                        );
-                        match d {
-                            Ok(d) if d.distance > margin => {}
-                            _ => return Some((a, b)),
-                        }
-                    }
+                if self.checked(a, b) && self.pair_collides(&pp[a], a, &pp[b], b) {
+                    return Some((a, b));
                 }
             }
         }
         None
+    }
+
+    /// Are bodies `a` and `b` at these poses closer than the clearance? The one verdict of
+    /// both the pose check and the move check.
+    fn pair_collides(&self, pa: &PPose, a: usize, pb: &PPose, b: usize) -> bool {
+        let margin = self.clearance as f32;
+        let (sa, sb) = (&*self.bodies[a].shape.0, &*self.bodies[b].shape.0);
+        match closest_points(pa, sa, pb, sb, margin) {
+            Ok(ClosestPoints::Disjoint) => false,
+            Ok(_) => true,
+            // parry has no query for this pair of shape classes: fall back to the distance
+            // query, and failing that, report a collision (never silently pass an unchecked
+            // pair).
+            Err(_) => !matches!(parry3d::query::distance(pa, sa, pb, sb), Ok(d) if d.distance > margin),
+        }
     }
 }
 

@@ -521,12 +521,17 @@ mod tests {
         let e = Cell::from_toml_str("[joints.rotary_yaw]\nacceleration_deg = -5\n", dir, "c.toml")
             .unwrap_err()
             .to_string();
-        assert!(e.contains("joints.rotary_yaw.acceleration") && e.contains("-5"), "{e}");
+        assert!(
+            e.contains("joints.rotary_yaw.acceleration") && e.contains("-5"),
+            "{e}"
+        );
         let e = Cell::from_toml_str("[joints.linear_y]\nacceleration_deg = 5\n", dir, "c.toml")
             .unwrap_err()
             .to_string();
         assert!(e.contains("prismatic"), "{e}");
-        let e = Cell::from_toml_str("exposure_time = -1\n", dir, "c.toml").unwrap_err().to_string();
+        let e = Cell::from_toml_str("exposure_time = -1\n", dir, "c.toml")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("exposure_time"), "{e}");
     }
 

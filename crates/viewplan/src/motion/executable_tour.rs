@@ -191,11 +191,19 @@ mod tests {
     #[test]
     fn the_tour_avoids_a_detour_and_is_the_same_at_any_thread_count() {
         // Three poses of the bar: yaw −60°, +60° (the straight move between them is blocked
-        // at yaw 0) and −20° on the carriage moved 50 mm (where the bar's end clears the
-        // obstacle).
-        let model = bar_cell(true);
+        // at yaw 0) and yaw 0 on the carriage moved 50 mm (where the bar clears the
+        // obstacle); home at yaw −90° (the bar along y, clear of it too).
+        let mut model = bar_cell(true);
         let d = |deg: f64| deg.to_radians();
-        let configs = vec![vec![0.0, d(-60.0), 0.0], vec![0.0, d(60.0), 0.0], vec![0.05, d(-20.0), 0.0]];
+        model.cell.home = vec![0.0, d(-90.0), 0.0];
+        let configs = vec![
+            vec![0.0, d(-60.0), 0.0],
+            vec![0.0, d(60.0), 0.0],
+            vec![0.05, 0.0, 0.0],
+        ];
+        for q in std::iter::once(&model.cell.home).chain(&configs) {
+            assert_eq!(model.collision(q), None);
+        }
         let run = |threads| {
             rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
@@ -205,7 +213,15 @@ mod tests {
         };
         let (tour, moves) = run(2);
         assert_eq!(moves.moves.len(), 4);
-        assert!(moves.unreachable.is_empty());
+        assert!(
+            moves.unreachable.is_empty(),
+            "{:?}",
+            moves
+                .moves
+                .iter()
+                .map(|m| (m.kind, m.straight_collision.clone(), m.path.clone()))
+                .collect::<Vec<_>>()
+        );
         // Every move of the tour is free, and its time is the sum of the durations and dwells.
         let checker = MoveChecker::new(&model);
         for m in &moves.moves {
