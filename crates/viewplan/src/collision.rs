@@ -205,27 +205,26 @@ impl CollisionModel {
         let mut best = f64::INFINITY;
         for &(a, b) in pairs {
             let rate = travel[a] + travel[b];
-            let lower = sphere_gap(&spheres[a], &spheres[b]);
-            if lower > c && (rate == 0.0 || (lower - c) / rate >= best.min(max_step) || best <= min_step) {
-                // The spheres alone prove this pair free for as far as it matters.
-                if rate > 0.0 {
-                    best = best.min((lower - c) / rate);
-                }
-                continue;
-            }
-            let (pa, pb) = (to_parry(&poses[a]), to_parry(&poses[b]));
+            // A lower bound `d` on the distance settles the pair when it is beyond the
+            // clearance and its step reaches as far as matters.
             let settled = |d: f64, best: f64| {
                 d > c && (rate == 0.0 || (d - c) / rate >= best.min(max_step) || best <= min_step)
             };
+            let step = |d: f64| if rate > 0.0 { (d - c) / rate } else { f64::INFINITY };
+            // The spheres alone may prove this pair free for as far as it matters.
+            let lower = sphere_gap(&spheres[a], &spheres[b]);
+            if settled(lower, best) {
+                best = best.min(step(lower));
+                continue;
+            }
+            let (pa, pb) = (to_parry(&poses[a]), to_parry(&poses[b]));
             if self.hulls[a].is_some() || self.hulls[b].is_some() {
                 let hull = |k: usize| self.hulls[k].as_ref().unwrap_or(&self.bodies[k].shape);
                 if let Ok(d) = parry3d::query::distance(&pa, &*hull(a).0, &pb, &*hull(b).0) {
                     // Less a micrometre: GJK's distance may exceed the true one in its last digits.
                     let d = d.distance as f64 - 1e-6;
                     if settled(d, best) {
-                        if rate > 0.0 {
-                            best = best.min((d - c) / rate);
-                        }
+                        best = best.min(step(d));
                         continue;
                     }
                 }
@@ -239,15 +238,9 @@ impl CollisionModel {
                     if self.pair_collides(&pa, a, &pb, b) {
                         return Err((a, b));
                     }
-                    if rate > 0.0 {
-                        best = best.min((d.distance as f64 - c).max(0.0) / rate);
-                    }
+                    best = best.min(step((d.distance as f64).max(c)));
                 }
-                Ok(d) => {
-                    if rate > 0.0 {
-                        best = best.min((d.distance as f64 - c) / rate);
-                    }
-                }
+                Ok(d) => best = best.min(step(d.distance as f64)),
                 // A pair parry cannot measure: a collision (never silently pass it).
                 Err(_) => return Err((a, b)),
             }

@@ -153,7 +153,7 @@ mod tests {
     use crate::test_support::example_surface;
 
     #[test]
-    fn samples_are_dense_enough_and_the_visit_order_covers_all() {
+    fn samples_are_dense_enough_and_advancement_skips_free_stretches() {
         let model = CellModel::new(Cell::default_stage(), &example_surface("gear")).unwrap();
         let c = MoveChecker::new(&model);
         let (a, b) = ([0.0, -1.0, 0.2], [0.05, 2.0, -0.3]);

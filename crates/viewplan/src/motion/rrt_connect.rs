@@ -111,7 +111,8 @@ impl Tree {
 }
 
 /// A collision-free path `start → … → goal` (waypoints, both ends included) inside the
-/// chain's limits, or `None` within the budget. Deterministic for a given `seed`.
+/// chain's limits, or `None` within the budget. Deterministic for a given `seed`. For a move
+/// whose straight segment is blocked: the caller has checked it (see [`plan_move`](super::moves::plan_move)).
 pub fn connect(
     checker: &MoveChecker,
     start: &[f64],
@@ -121,9 +122,6 @@ pub fn connect(
 ) -> Option<Vec<Vec<f64>>> {
     if checker.collision(start).is_some() || checker.collision(goal).is_some() {
         return None;
-    }
-    if checker.segment_free(start, goal) {
-        return Some(vec![start.to_vec(), goal.to_vec()]);
     }
     let limits = checker.model.chain().limits();
     let explore = checker.coarser(options.explore_factor);
