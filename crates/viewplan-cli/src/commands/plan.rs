@@ -137,13 +137,9 @@ pub fn run(args: &PlanArgs) -> Result<()> {
         1e3 * m.resolution,
         m.configurations_checked
     );
-    if !m.unreachable.is_empty() {
-        let steps: Vec<String> = m
-            .unreachable
-            .iter()
-            .filter_map(|&c| plan.tour.order.iter().position(|&o| o == c))
-            .map(|p| (p + 1).to_string())
-            .collect();
+    let unreachable = plan.unreachable_steps();
+    if !unreachable.is_empty() {
+        let steps: Vec<String> = unreachable.iter().map(usize::to_string).collect();
         eprintln!(
             "warning: no collision-free path was found to the pose(s) at step {} in this order; plan.json lists the blocked moves (raise the planning budget, or move the cell's bodies)",
             steps.join(", ")

@@ -209,11 +209,9 @@ impl PlanDocument {
 fn motion_totals(plan: &Plan) -> serde_json::Value {
     let m = &plan.moves;
     let (straight, planned, blocked) = m.counts();
-    // Steps (from 1) of the poses a blocked move leads to.
-    let step_of = |config: usize| plan.tour.order.iter().position(|&c| c == config).map(|p| p + 1);
     serde_json::json!({
         "moves": m.moves.len(), "straight": straight, "planned": planned, "blocked": blocked,
-        "unreachable_steps": m.unreachable.iter().filter_map(|&c| step_of(c)).collect::<Vec<_>>(),
+        "unreachable_steps": plan.unreachable_steps(),
         "dwell": m.dwell, "resolution": m.resolution, "rounds": m.rounds,
         "pairs_checked": m.pairs_checked, "configurations_checked": m.configurations_checked,
     })

@@ -91,6 +91,16 @@ impl Plan {
         Some(self.scene().inspectable.restricted_to(&reach).coverage(&covered))
     }
 
+    /// Steps (from 1, in visiting order) of the poses whose incoming move is blocked.
+    pub fn unreachable_steps(&self) -> Vec<usize> {
+        self.moves
+            .unreachable
+            .iter()
+            .filter_map(|&c| self.tour.order.iter().position(|&o| o == c))
+            .map(|p| p + 1)
+            .collect()
+    }
+
     /// Per face, how many chosen poses see it.
     pub fn face_hits(&self) -> Vec<u32> {
         self.refinement.pool.visibility.face_hits(&self.visiting_order)
