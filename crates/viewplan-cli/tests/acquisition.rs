@@ -255,3 +255,68 @@ fn bad_scan_folders_and_options_get_clear_errors() {
         assert!(e.contains(says), "{flag} {value}: {e}");
     }
 }
+
+/// The multi-view step on a part that is not its model: the built-in gear's plan, scanned
+/// with the part dished by 0.3 mm at its rim, aligned against the flat model. ICP against
+/// the model alone tilts and shifts each scan towards the model, each differently, so the
+/// scans disagree; the multi-view step measures the deviation, makes the scans agree, and
+/// brings their poses back towards the truth. Without the warp (the other test, and the
+/// unit tests of `multi_view_icp`) it leaves every scan where the model put it.
+#[test]
+fn scans_of_a_warped_part_are_made_to_agree_with_one_another() {
+    let dir = tempfile::tempdir().unwrap();
+    let gear = dir.path().join("gear");
+    ok(viewplan(&[
+        "plan",
+        "--example",
+        "gear",
+        "--out",
+        gear.to_str().unwrap(),
+    ]));
+    let plan = gear.join("plan.json");
+    let scans = dir.path().join("warped");
+    ok(viewplan(&[
+        "scan",
+        plan.to_str().unwrap(),
+        "--out",
+        scans.to_str().unwrap(),
+        "--joint-sigma",
+        "0.5mm,0.2deg",
+        "--depth-noise",
+        "0.1mm@0.5m",
+        "--warp",
+        "0.3mm",
+    ]));
+    assert_eq!(json(&scans.join("scans.json"))["simulated"]["warp"], 3e-4);
+    let out = dir.path().join("aligned");
+    let printed = ok(align(&scans, &plan, &out));
+    assert!(
+        printed.contains("the part deviates from its model by"),
+        "{printed}"
+    );
+    let report = json(&out.join("alignment.json"));
+    let mv = &report["multi_view"];
+    assert_eq!(mv["moved"], true, "{mv}");
+    assert!(mv["pairs"].as_u64().unwrap() > 20, "{mv}");
+    // A dish of 0.3 mm that a rigid fit cannot take out: tens of micrometres remain.
+    let deviation = mv["deviation"].as_f64().unwrap();
+    assert!(deviation > 1e-5 && deviation < 3e-4, "{mv}");
+    let (before, after) = (
+        mv["disagreement_before"].as_f64().unwrap(),
+        mv["disagreement_after"].as_f64().unwrap(),
+    );
+    assert!(before > 1e-5 && after < 0.5 * before, "{mv}");
+    let max = |what: &str| {
+        report["scans"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| s[what]["translation_m"].as_f64().unwrap())
+            .fold(0.0, f64::max)
+    };
+    let (model_only, aligned) = (max("error_model_only"), max("error_aligned"));
+    assert!(
+        model_only > 5e-5 && aligned < 0.3 * model_only,
+        "the scans' positions come back towards the truth: {aligned} vs {model_only}"
+    );
+}

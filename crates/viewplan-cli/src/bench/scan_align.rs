@@ -22,6 +22,7 @@ pub fn run(plan: &Path, joint_sigma: &str, noise: &str, threads: &[usize]) -> Re
         joint_error: joint_error(joint_sigma)?,
         background: true,
         seed: 0,
+        warp: 0.0,
     };
     println!(
         "{} poses of {}; --joint-sigma {joint_sigma}, --depth-noise {noise}, subsample {}",

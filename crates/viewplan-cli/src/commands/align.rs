@@ -49,6 +49,10 @@ pub struct AlignArgs {
     /// A face counts as measured with an aligned point within this distance.
     #[arg(long, default_value = "0.5mm", value_parser = parse_length)]
     tolerance: f64,
+    /// Leave each scan where ICP against the model alone put it: no multi-view step (the
+    /// scans refined together against the model and one another).
+    #[arg(long)]
+    no_multi_view: bool,
     /// The part's mesh, when the path plan.json records has moved.
     #[arg(long)]
     mesh: Option<PathBuf>,
@@ -90,6 +94,10 @@ pub fn run(args: &AlignArgs) -> Result<()> {
         tolerance: args.tolerance,
         ..AlignOptions::default()
     };
+    let options = AlignOptions {
+        multi_view: options.multi_view.filter(|_| !args.no_multi_view),
+        ..options
+    };
     let start = Instant::now();
     let aligned = align_scans(&scene, &scans, &clouds, &options, &Bars::on_terminal());
     let seconds = start.elapsed().as_secs_f64();
@@ -125,6 +133,31 @@ pub fn run(args: &AlignArgs) -> Result<()> {
             );
         }
     }
+    if let Some(m) = &aligned.multi_view {
+        if m.moved {
+            println!(
+                "multi-view: {} overlapping scan pairs, {} iterations; the part deviates from its model by {:.1} µm (RMS over 2 mm patches, noise removed), so the scans' mutual residuals weigh {:.2}; the scans disagree by {:.1} µm after ICP against the model, {:.1} µm after",
+                m.pairs,
+                m.iterations,
+                m.deviation * 1e6,
+                m.deviation_share,
+                m.disagreement_before * 1e6,
+                m.disagreement_after * 1e6
+            );
+        } else if m.pairs == 0 {
+            println!(
+                "multi-view: no two scans share {} surface patches, so each stays where ICP against the model put it (the part deviates from its model by {:.1} µm)",
+                viewplan::alignment::MultiViewOptions::default().min_shared_patches,
+                m.deviation * 1e6
+            );
+        } else {
+            println!(
+                "multi-view: {} overlapping scan pairs; the part shows no deviation from its model, so the scans stay where ICP against it put them (they disagree by {:.1} µm, noise removed)",
+                m.pairs,
+                m.disagreement_before * 1e6
+            );
+        }
+    }
     let pct = |n: usize| 100.0 * n as f64 / aligned.inspectable.max(1) as f64;
     println!(
         "aligned {} scans in {seconds:.2} s; merged cloud {} points at {:.2} mm voxels",
@@ -152,7 +185,9 @@ pub fn run(args: &AlignArgs) -> Result<()> {
             },
             "margin_m": options.margin, "voxel_m": options.voxel, "tolerance_m": options.tolerance,
             "sample_spacing_m": options.sample_spacing,
+            "multi_view": options.multi_view.is_some(),
         },
+        "multi_view": aligned.multi_view,
         "scans": aligned.scans,
         "merged": { "file": "merged.ply", "points": aligned.merged.len(), "frame": "object", "units": "m" },
         "coverage": {

@@ -34,6 +34,10 @@ pub struct ScanArgs {
     /// depth (triangulation), e.g. 0.1mm@0.5m; 0 for none.
     #[arg(long, default_value = "0")]
     depth_noise: String,
+    /// Scan the part as built warped by this much at its rim (a dished part, e.g. 0.3mm),
+    /// to see how alignment and the merged cloud handle a part that is not its model.
+    #[arg(long, default_value = "0mm", value_parser = parse_length)]
+    warp: f64,
     /// Leave out the points on the fixture and stage bodies.
     #[arg(long)]
     no_background: bool,
@@ -87,6 +91,7 @@ pub fn run(args: &ScanArgs) -> Result<()> {
         joint_error: joint_error(&args.joint_sigma)?,
         background: !args.no_background,
         seed: args.seed,
+        warp: args.warp,
     };
     let plan = PlanFile::read(&args.plan)?;
     let scene = scene_of_plan(&plan, args.mesh.as_deref(), args.cell.as_deref())?;

@@ -6,6 +6,7 @@
 //! a plan (rebuilt from plan.json by [`scene_of_plan`]) and writes scans.json's content.
 
 pub mod depth_noise;
+pub mod part_warp;
 pub mod plan_scans;
 pub mod plan_scene;
 pub mod point_cloud;
@@ -15,6 +16,7 @@ pub mod scans_folder;
 pub mod simulated_scan;
 
 pub use depth_noise::DepthNoise;
+pub use part_warp::warped_part;
 pub use plan_scans::{scan_plan, PlanScans, ScanEntry, ScansFile, Simulation, SCANS_SCHEMA};
 pub use plan_scene::scene_of_plan;
 pub use point_cloud::{PointCloud, PointSource};

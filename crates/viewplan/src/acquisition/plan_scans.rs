@@ -6,6 +6,7 @@
 use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
 
+use super::part_warp::warped_part;
 use super::{AcquisitionError, DepthNoise, PointCloud, PointSource, PositioningError, ScanOptions, Scanner};
 use crate::bitset::BitSet;
 use crate::export::PlanFile;
@@ -23,6 +24,14 @@ pub struct Simulation {
     pub joint_error: PositioningError,
     pub background: bool,
     pub seed: u64,
+    /// The part as scanned is the model warped by this much at its rim, metres
+    /// ([`warped_part`]); 0: the part is its model.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub warp: f64,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 /// One scan in scans.json.
@@ -102,7 +111,26 @@ pub fn scan_plan(
             problem: format!("step {} has {} joint values, the cell {dof}", p.step, p.q.len()),
         });
     }
-    let scanner = Scanner::new(scene);
+    if !(simulation.warp.is_finite()
+        && simulation.warp >= 0.0
+        && simulation.warp <= 0.1 * scene.surface.diagonal())
+    {
+        return Err(AcquisitionError::Option(format!(
+            "warp {} m: give a sag between 0 and a tenth of the part's size, e.g. 0.3mm",
+            simulation.warp
+        )));
+    }
+    // The scanner sees the part as built; the plan's predicate below is the model's.
+    let as_built = if simulation.warp > 0.0 {
+        let part = warped_part(&scene.surface, simulation.warp);
+        Some(
+            Scene::new(part, scene.sensor.clone(), scene.model.cell.clone())
+                .map_err(|e| AcquisitionError::Input(e.to_string()))?,
+        )
+    } else {
+        None
+    };
+    let scanner = Scanner::new(as_built.as_ref().unwrap_or(scene));
     let options = ScanOptions {
         subsample: simulation.subsample,
         depth_noise: simulation.depth_noise,

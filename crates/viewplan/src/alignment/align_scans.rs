@@ -1,6 +1,7 @@
 //! A plan's scans aligned and merged (design §8b, "Alignment"): each cloud brought into the
 //! object frame by forward kinematics of the joint values it was recorded at, masked by the
-//! part's silhouette there, refined by robust point-to-plane ICP against the model, then all
+//! part's silhouette there, refined by robust point-to-plane ICP against the model, then by
+//! all scans together against the model and one another (the multi-view step), then all
 //! merged. For simulated scans (scans.json holds the true joint values) each scan's pose
 //! error before and after is measured against the truth.
 
@@ -11,7 +12,8 @@ use serde::Serialize;
 use super::joint_offsets::JointOffsets;
 use super::merged_cloud::{faces_with_points, voxel_downsample};
 use super::model_samples::ModelSamples;
-use super::point_to_plane_icp::{align_to_model, IcpOptions, PoseParameters, RigidCorrection};
+use super::multi_view_icp::{align_jointly, MultiViewOptions, ViewToAlign};
+use super::point_to_plane_icp::{align_to_model, IcpOptions, IcpResult, PoseParameters, RigidCorrection};
 use super::silhouette_mask::Silhouette;
 use crate::acquisition::{AcquisitionError, PointCloud, PositioningError, ScansFile};
 use crate::bitset::BitSet;
@@ -52,6 +54,9 @@ pub struct AlignOptions {
     /// Spacing of the model samples the ICP pairs points with, metres.
     pub sample_spacing: f64,
     pub icp: IcpOptions,
+    /// The multi-view step after each scan's ICP against the model; `None` leaves each scan
+    /// where the model alone put it.
+    pub multi_view: Option<MultiViewOptions>,
 }
 
 impl Default for AlignOptions {
@@ -63,6 +68,7 @@ impl Default for AlignOptions {
             tolerance: 5e-4,
             sample_spacing: 5e-4,
             icp: IcpOptions::default(),
+            multi_view: Some(MultiViewOptions::default()),
         }
     }
 }
@@ -97,8 +103,18 @@ pub struct ScanAlignment {
     /// Against the true pose (simulated scans): after FK alone, and after ICP.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub error_fk: Option<PoseError>,
+    /// Against the true pose after ICP against the model alone, before the multi-view step
+    /// (when it ran).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error_model_only: Option<PoseError>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub error_aligned: Option<PoseError>,
+    /// The aligned pose's error after removing the error all scans share (their mean
+    /// twist): how well the scans sit relative to one another. For a part that is not its
+    /// model the common part is not defined by the scans — which placement of a warped part
+    /// "fits" the model is a choice — so this is the figure that says whether they agree.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error_relative: Option<PoseError>,
     /// The aligned pose's predicted standard error from the scan's shape and noise (the
     /// Cramér–Rao bound): the RMS displacement of the part's centre and rotation angle.
     pub predicted_error: PoseError,
@@ -108,15 +124,40 @@ pub struct ScanAlignment {
 /// them.
 struct AlignedScan {
     report: ScanAlignment,
+    estimate: Pose,
     points: Vec<Point3<f64>>,
     normals: Vec<Vector3<f64>>,
     fk_points: Vec<Point3<f64>>,
     fk_normals: Vec<Vector3<f64>>,
 }
 
+/// What the multi-view step did.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct MultiViewSummary {
+    pub iterations: usize,
+    /// Overlapping scan pairs.
+    pub pairs: usize,
+    /// What the scans disagree by in the surface patches they share, the noise removed (RMS
+    /// over 2 mm patches, along the normals, metres): after ICP against the model alone, and
+    /// at the end.
+    pub disagreement_before: f64,
+    pub disagreement_after: f64,
+    /// False when the part showed no deviation from its model and the single-scan estimates
+    /// stand.
+    pub moved: bool,
+    /// The weight the scans' mutual residuals had: the share of a patch mean's variance
+    /// that is the part's deviation from its model.
+    pub deviation_share: f64,
+    /// The part's deviation from its model the scans show: RMS over 2 mm surface patches,
+    /// along the normals, metres.
+    pub deviation: f64,
+}
+
 /// All scans aligned, and the merged cloud.
 pub struct Alignment {
     pub scans: Vec<ScanAlignment>,
+    /// The multi-view step, when it ran.
+    pub multi_view: Option<MultiViewSummary>,
     /// In the object frame, one point per voxel.
     pub merged: PointCloud,
     /// The same points where forward kinematics alone put them, one per voxel.
@@ -147,6 +188,30 @@ fn predicted_pose_error(covariance: &nalgebra::Matrix6<f64>, centre: &Point3<f64
         translation_m: displacement.trace().max(0.0).sqrt(),
         rotation_deg: degrees_for_display(rotation.trace().max(0.0).sqrt()),
     }
+}
+
+/// Each estimate's error against its truth once the mean error of all is removed: the
+/// errors as object-frame twists about `centre` (rotation vector, displacement of the
+/// centre), their mean subtracted.
+fn relative_errors(estimates: &[Pose], truths: &[Pose], centre: &Point3<f64>) -> Vec<PoseError> {
+    let twists: Vec<(Vector3<f64>, Vector3<f64>)> = estimates
+        .iter()
+        .zip(truths)
+        .map(|(e, t)| {
+            let error = t * e.inverse();
+            (error.rotation.scaled_axis(), error * centre - centre)
+        })
+        .collect();
+    let k = twists.len().max(1) as f64;
+    let mean_w = twists.iter().map(|t| t.0).sum::<Vector3<f64>>() / k;
+    let mean_v = twists.iter().map(|t| t.1).sum::<Vector3<f64>>() / k;
+    twists
+        .iter()
+        .map(|(w, v)| PoseError {
+            translation_m: (v - mean_v).norm(),
+            rotation_deg: degrees_for_display((w - mean_w).norm()),
+        })
+        .collect()
 }
 
 /// Checks scans.json against the plan: each scan names a step of the plan, with as many
@@ -202,6 +267,41 @@ pub fn check_scans_match_plan(
     Ok(())
 }
 
+/// One scan's unknowns: what ICP corrects.
+enum ScanParameters<'a> {
+    Joints(JointOffsets<'a>),
+    Rigid(RigidCorrection),
+}
+
+impl ScanParameters<'_> {
+    fn as_dyn(&mut self) -> &mut dyn PoseParameters {
+        match self {
+            ScanParameters::Joints(p) => p,
+            ScanParameters::Rigid(p) => p,
+        }
+    }
+
+    fn q(&self) -> Option<Vec<f64>> {
+        match self {
+            ScanParameters::Joints(p) => Some(p.q.clone()),
+            ScanParameters::Rigid(_) => None,
+        }
+    }
+}
+
+/// One scan after ICP against the model alone: its points kept by the silhouette (camera
+/// frame), their normals (the cloud's, else the model's where the points landed), and its
+/// unknowns at that estimate.
+struct ModelAligned<'a> {
+    kept: usize,
+    points: Vec<Point3<f64>>,
+    normals: Vec<Vector3<f64>>,
+    has_normals: bool,
+    fk: Pose,
+    params: ScanParameters<'a>,
+    icp: IcpResult,
+}
+
 /// Aligns `clouds` (in the order of `scans.scans`, camera frame, metres) and merges them.
 pub fn align_scans(
     scene: &Scene,
@@ -220,7 +320,7 @@ pub fn align_scans(
         }
     };
     progress.start("aligning", clouds.len() as u64);
-    let results: Vec<AlignedScan> = scans
+    let mut aligned: Vec<ModelAligned> = scans
         .scans
         .par_iter()
         .zip(clouds)
@@ -237,33 +337,76 @@ pub fn align_scans(
             } else {
                 Vec::new()
             };
-            let (icp, estimate, q_estimated) = match &options.correction {
+            let mut params = match &options.correction {
                 Correction::Joints(error) => {
-                    let mut params = JointOffsets::new(&scene.model, &entry.q_commanded, error);
-                    let icp = align_to_model(&points, &camera_normals, &mut params, &model, &options.icp);
-                    (icp, params.camera_in_object(), Some(params.q))
+                    ScanParameters::Joints(JointOffsets::new(&scene.model, &entry.q_commanded, error))
                 }
-                Correction::Rigid => {
-                    let mut params = RigidCorrection::new(fk);
-                    let icp = align_to_model(&points, &camera_normals, &mut params, &model, &options.icp);
-                    (icp, params.camera_in_object(), None)
-                }
+                Correction::Rigid => ScanParameters::Rigid(RigidCorrection::new(fk)),
             };
-            let aligned: Vec<Point3<f64>> = points.iter().map(|p| estimate * p).collect();
-            let normals: Vec<Vector3<f64>> = if has_normals {
-                camera_normals.iter().map(|n| estimate * n).collect()
+            let icp = align_to_model(&points, &camera_normals, params.as_dyn(), &model, &options.icp);
+            let normals = if has_normals {
+                camera_normals
             } else {
-                // A cloud without normals: the model's, where each point lies.
-                aligned.iter().map(|p| model.nearest(p).normal).collect()
+                // A cloud without normals: the model's, where each point landed.
+                let estimate = params.as_dyn().camera_in_object();
+                let to_camera = estimate.inverse();
+                points
+                    .iter()
+                    .map(|p| to_camera * model.nearest(&(estimate * p)).normal)
+                    .collect()
             };
-            let predicted_error = predicted_pose_error(&icp.twist_covariance, &centre);
-            let truth = entry.q_true.as_ref().map(|q| scene.model.camera_in_object(q));
-            let t = icp.correction.translation.vector;
-            let r = icp.correction.rotation.scaled_axis();
             progress.step();
-            let fk_points = points.iter().map(|p| fk * p).collect();
-            let fk_normals = if has_normals {
-                camera_normals.iter().map(|n| fk * n).collect()
+            ModelAligned {
+                kept: kept.len(),
+                points,
+                normals,
+                has_normals,
+                fk,
+                params,
+                icp,
+            }
+        })
+        .collect();
+    progress.finish();
+    let model_only: Vec<Pose> = aligned
+        .iter_mut()
+        .map(|a| a.params.as_dyn().camera_in_object())
+        .collect();
+    let multi_view = options.multi_view.map(|mv| {
+        progress.start("aligning scans to one another", 0);
+        let mut views: Vec<ViewToAlign> = aligned
+            .iter_mut()
+            .map(|a| ViewToAlign {
+                points: &a.points,
+                normals: &a.normals,
+                params: a.params.as_dyn(),
+            })
+            .collect();
+        let result = align_jointly(&mut views, &model, &mv);
+        progress.finish();
+        result
+    });
+    let results: Vec<AlignedScan> = aligned
+        .into_iter()
+        .zip(&scans.scans)
+        .zip(clouds)
+        .enumerate()
+        .map(|(i, ((mut a, entry), cloud))| {
+            let estimate = a.params.as_dyn().camera_in_object();
+            let fk = a.fk;
+            let (rms_after, inliers, covariance) = match &multi_view {
+                Some(m) if m.moved => (m.model_rms_after[i], m.inliers[i], m.twist_covariance[i]),
+                _ => (a.icp.rms_after, a.icp.inliers, a.icp.twist_covariance),
+            };
+            let correction = estimate * fk.inverse();
+            let truth = entry.q_true.as_ref().map(|q| scene.model.camera_in_object(q));
+            let t = correction.translation.vector;
+            let r = correction.rotation.scaled_axis();
+            let points: Vec<Point3<f64>> = a.points.iter().map(|p| estimate * p).collect();
+            let normals: Vec<Vector3<f64>> = a.normals.iter().map(|n| estimate * n).collect();
+            let fk_points = a.points.iter().map(|p| fk * p).collect();
+            let fk_normals = if a.has_normals {
+                a.normals.iter().map(|n| fk * n).collect()
             } else {
                 normals.clone()
             };
@@ -271,30 +414,47 @@ pub fn align_scans(
                 report: ScanAlignment {
                     step: entry.step,
                     points: cloud.len(),
-                    kept: kept.len(),
-                    inliers: icp.inliers,
-                    iterations: icp.iterations,
+                    kept: a.kept,
+                    inliers,
+                    iterations: a.icp.iterations,
                     correction_translation: [t.x, t.y, t.z],
                     correction_rotation: [r.x, r.y, r.z],
-                    q_estimated,
-                    rms_before: icp.rms_before,
-                    rms_after: icp.rms_after,
+                    q_estimated: a.params.q(),
+                    rms_before: a.icp.rms_before,
+                    rms_after,
                     error_fk: truth.as_ref().map(|h| error_of(&fk, h)),
+                    error_model_only: match (&truth, &multi_view) {
+                        (Some(h), Some(_)) => Some(error_of(&model_only[i], h)),
+                        _ => None,
+                    },
                     error_aligned: truth.as_ref().map(|h| error_of(&estimate, h)),
-                    predicted_error,
+                    error_relative: None,
+                    predicted_error: predicted_pose_error(&covariance, &centre),
                 },
-                points: aligned,
+                estimate,
+                points,
                 normals,
                 fk_points,
                 fk_normals,
             }
         })
         .collect();
-    progress.finish();
     let (mut all_points, mut all_normals) = (Vec::new(), Vec::new());
     let (mut fk_points, mut fk_normals) = (Vec::new(), Vec::new());
     let mut reports = Vec::new();
-    for scan in results {
+    let truths: Option<Vec<Pose>> = scans
+        .scans
+        .iter()
+        .map(|e| e.q_true.as_ref().map(|q| scene.model.camera_in_object(q)))
+        .collect();
+    let relative = truths.map(|truths| {
+        let estimates: Vec<Pose> = results.iter().map(|r| r.estimate).collect();
+        relative_errors(&estimates, &truths, &centre)
+    });
+    for (i, mut scan) in results.into_iter().enumerate() {
+        if let Some(rel) = &relative {
+            scan.report.error_relative = Some(rel[i]);
+        }
         all_points.extend(scan.points);
         all_normals.extend(scan.normals);
         fk_points.extend(scan.fk_points);
@@ -325,6 +485,15 @@ pub fn align_scans(
     };
     Alignment {
         scans: reports,
+        multi_view: multi_view.map(|m| MultiViewSummary {
+            iterations: m.iterations,
+            pairs: m.pairs.len(),
+            disagreement_before: m.disagreement_before,
+            disagreement_after: m.disagreement_after,
+            moved: m.moved,
+            deviation_share: m.deviation_share,
+            deviation: m.deviation,
+        }),
         distance: signed(&merged),
         distance_fk: signed(&merged_fk),
         merged,

@@ -8,15 +8,17 @@ pub mod alignment_report;
 pub mod joint_offsets;
 pub mod merged_cloud;
 pub mod model_samples;
+pub mod multi_view_icp;
 pub mod point_to_plane_icp;
 pub mod silhouette_mask;
 
 pub use align_scans::{
-    align_scans, check_scans_match_plan, AlignOptions, Alignment, Correction, PoseError, ScanAlignment,
-    DEFAULT_POSITIONING_ERROR,
+    align_scans, check_scans_match_plan, AlignOptions, Alignment, Correction, MultiViewSummary, PoseError,
+    ScanAlignment, DEFAULT_POSITIONING_ERROR,
 };
 pub use alignment_report::alignment_report;
 pub use joint_offsets::JointOffsets;
 pub use model_samples::{ModelSamples, NearestSample};
+pub use multi_view_icp::{align_jointly, MultiViewOptions, MultiViewResult, ViewToAlign};
 pub use point_to_plane_icp::{align_to_model, IcpOptions, IcpResult, PoseParameters, RigidCorrection};
 pub use silhouette_mask::Silhouette;

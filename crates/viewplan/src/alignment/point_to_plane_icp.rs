@@ -115,17 +115,17 @@ pub struct IcpResult {
 }
 
 /// Huber's constant, in robust standard deviations.
-const HUBER: f64 = 1.345;
+pub(crate) const HUBER: f64 = 1.345;
 
 /// A point is paired with a face only when their normals are within this angle (where the
 /// cloud has normals): background a mask leaves — the fixture's top beside the part, the
 /// stage seen through a bore — faces another way than the part's faces near it.
-const MAX_NORMAL_ANGLE_DEG: f64 = 45.0;
+pub(crate) const MAX_NORMAL_ANGLE_DEG: f64 = 45.0;
 
 /// The depth noise of a triangulating sensor lies along the camera ray, so a point's
 /// distance to its face's plane spreads with the cosine between ray and normal; below this
 /// cosine (incidence beyond ~78°) a residual is not trusted more.
-const MIN_RAY_COSINE: f64 = 0.2;
+pub(crate) const MIN_RAY_COSINE: f64 = 0.2;
 
 /// Aligns the cloud `points` (camera frame) to `model`, moving `params` from their start;
 /// `normals` are the points' unit normals in the camera frame, or empty when the cloud has
