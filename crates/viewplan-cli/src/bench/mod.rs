@@ -92,6 +92,9 @@ pub enum BenchCommand {
         joint_sigma: String,
         #[arg(long, default_value = "0.1mm@0.5m")]
         depth_noise: String,
+        /// Scan the part dished by this much at its rim (a part that is not its model).
+        #[arg(long, default_value = "0mm", value_parser = crate::args::parse_length)]
+        warp: f64,
         /// Thread counts to time.
         #[arg(long, value_delimiter = ',', default_value = "2")]
         threads: Vec<usize>,
@@ -175,8 +178,9 @@ pub fn run(cmd: &BenchCommand) -> Result<()> {
             plan,
             joint_sigma,
             depth_noise,
+            warp,
             threads,
-        } => scan_align::run(plan, joint_sigma, depth_noise, threads),
+        } => scan_align::run(plan, joint_sigma, depth_noise, *warp, threads),
         BenchCommand::Visibility {
             poses,
             threads,

@@ -13,7 +13,7 @@ use viewplan::pipeline::Quiet;
 
 use crate::commands::scan::{depth_noise, joint_error};
 
-pub fn run(plan: &Path, joint_sigma: &str, noise: &str, threads: &[usize]) -> Result<()> {
+pub fn run(plan: &Path, joint_sigma: &str, noise: &str, warp: f64, threads: &[usize]) -> Result<()> {
     let plan_file = PlanFile::read(plan)?;
     let scene = scene_of_plan(&plan_file, None, None)?;
     let simulation = Simulation {
@@ -22,16 +22,17 @@ pub fn run(plan: &Path, joint_sigma: &str, noise: &str, threads: &[usize]) -> Re
         joint_error: joint_error(joint_sigma)?,
         background: true,
         seed: 0,
-        warp: 0.0,
+        warp,
     };
     println!(
-        "{} poses of {}; --joint-sigma {joint_sigma}, --depth-noise {noise}, subsample {}",
+        "{} poses of {}; --joint-sigma {joint_sigma}, --depth-noise {noise}, --warp {} mm, subsample {}",
         plan_file.poses.len(),
         plan.display(),
+        warp * 1e3,
         DEFAULT_SUBSAMPLE
     );
-    println!("| threads | scan s | points | points/s | align s (joints) | max error mm, ° | max predicted mm, ° | align s (rigid) | max error mm, ° |");
-    println!("|---|---|---|---|---|---|---|---|---|");
+    println!("| threads | scan s | points | points/s | align s (joints) | max error mm, ° | max predicted mm, ° | deviation µm; disagreement µm before → after multi-view | align s (rigid) | max error mm, ° |");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
     for &t in threads {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(t).build()?;
         let start = Instant::now();
@@ -65,12 +66,20 @@ pub fn run(plan: &Path, joint_sigma: &str, noise: &str, threads: &[usize]) -> Re
                     s.predicted_error.rotation_deg,
                 )
             });
-            cells.push((secs, error, predicted));
+            let multi_view = aligned.multi_view.map_or("off".to_string(), |m| {
+                format!(
+                    "{:.1}; {:.1} → {:.1}",
+                    m.deviation * 1e6,
+                    m.disagreement_before * 1e6,
+                    m.disagreement_after * 1e6
+                )
+            });
+            cells.push((secs, error, predicted, multi_view));
         }
-        let (js, je, jp) = cells[0];
-        let (rs, re, _) = cells[1];
+        let (js, je, jp, jm) = &cells[0];
+        let (rs, re, _, _) = &cells[1];
         println!(
-            "| {t} | {scan_secs:.2} | {points} | {:.0} | {js:.1} | {:.4}, {:.4} | {:.4}, {:.4} | {rs:.1} | {:.4}, {:.4} |",
+            "| {t} | {scan_secs:.2} | {points} | {:.0} | {js:.1} | {:.4}, {:.4} | {:.4}, {:.4} | {jm} | {rs:.1} | {:.4}, {:.4} |",
             points as f64 / scan_secs,
             je.0,
             je.1,

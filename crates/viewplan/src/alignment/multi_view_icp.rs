@@ -434,9 +434,12 @@ pub fn align_jointly(
             }
             let knee = (HUBER * s).max(0.25 * gate[i]);
             let (mut hh, mut gg) = (Matrix6::<f64>::zeros(), Vector6::<f64>::zeros());
-            // Noise of its own plus the deviation all the scan's points share (a scan no other
-            // overlaps has only the model to go by: its single-scan weights).
-            let shared = if paired[i] {
+            // Noise of its own plus the deviation all the scan's points share. A scan no other
+            // overlaps has only the model to go by, and unknowns without a prior (a free
+            // rigid correction) only the model to hold where the scans sit as a whole: those
+            // keep their single-scan weights.
+            let held = views[i].params.prior().is_some();
+            let shared = if paired[i] && held {
                 rows[i].len() as f64 * variance
             } else {
                 0.0
