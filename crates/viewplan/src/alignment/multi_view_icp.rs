@@ -35,7 +35,9 @@ use nalgebra::{DMatrix, DVector, Matrix6, Point3, Vector3, Vector6};
 use rayon::prelude::*;
 
 use super::model_samples::ModelSamples;
-use super::point_to_plane_icp::{PoseParameters, HUBER, MAX_NORMAL_ANGLE_DEG, MIN_RAY_COSINE};
+use super::point_to_plane_icp::{
+    huber, robust_sigma, PoseParameters, HUBER, MAX_NORMAL_ANGLE_DEG, MIN_RAY_COSINE,
+};
 
 /// The side of the surface patches over which the part's deviation from its model is taken
 /// as common to all points, metres: deviations worth inspecting (a warp, a dent, wear) are
@@ -170,23 +172,6 @@ fn patch_of(normal: &Vector3<f64>, on_surface: &Point3<f64>) -> PatchKey {
         [on_surface.x, on_surface.y, on_surface.z]
             .map(|c| (c / DEVIATION_PATCH - PATCH_GRID_OFFSET).floor() as i64),
     )
-}
-
-fn robust_sigma(mut abs: Vec<f64>) -> f64 {
-    if abs.is_empty() {
-        return f64::NAN;
-    }
-    let mid = abs.len() / 2;
-    abs.select_nth_unstable_by(mid, f64::total_cmp);
-    (1.4826 * abs[mid]).max(1e-12)
-}
-
-fn huber(r: f64, knee: f64) -> f64 {
-    if r.abs() <= knee {
-        1.0
-    } else {
-        knee / r.abs()
-    }
 }
 
 /// The model residuals of one scan placed at `pose`, within `gate`.

@@ -117,6 +117,26 @@ pub struct IcpResult {
 /// Huber's constant, in robust standard deviations.
 pub(crate) const HUBER: f64 = 1.345;
 
+/// A robust spread of residuals from their absolute values: 1.4826 × their median (the
+/// standard deviation for Gaussian ones), never below 1e-12; NaN for none.
+pub(crate) fn robust_sigma(mut abs: Vec<f64>) -> f64 {
+    if abs.is_empty() {
+        return f64::NAN;
+    }
+    let mid = abs.len() / 2;
+    abs.select_nth_unstable_by(mid, f64::total_cmp);
+    (1.4826 * abs[mid]).max(1e-12)
+}
+
+/// Huber's weight of residual `r` with its knee at `knee`.
+pub(crate) fn huber(r: f64, knee: f64) -> f64 {
+    if r.abs() <= knee {
+        1.0
+    } else {
+        knee / r.abs()
+    }
+}
+
 /// A point is paired with a face only when their normals are within this angle (where the
 /// cloud has normals): background a mask leaves — the fixture's top beside the part, the
 /// stage seen through a bore — faces another way than the part's faces near it.
@@ -176,17 +196,13 @@ pub fn align_to_model(
         // Each residual in units of the depth noise along its ray (distance / cos): the
         // noise's spread is the same for all of them then, so a plain least squares of the
         // scaled rows is the best linear estimate (weighted by cos⁻²).
-        // A robust spread of the scaled residuals: 1.4826 × their median absolute value.
-        let mut abs: Vec<f64> = pairs.iter().map(|(_, _, d, c)| (d / c).abs()).collect();
-        let mid = abs.len() / 2;
-        abs.select_nth_unstable_by(mid, f64::total_cmp);
-        sigma = (1.4826 * abs[mid]).max(1e-12);
+        sigma = robust_sigma(pairs.iter().map(|(_, _, d, c)| (d / c).abs()).collect());
         let mut h = Matrix6::<f64>::zeros();
         let mut g = Vector6::<f64>::zeros();
         let knee = (HUBER * sigma).max(0.25 * gate);
         for (p, n, d, c) in &pairs {
             let r = d / c;
-            let w = if r.abs() <= knee { 1.0 } else { knee / r.abs() };
+            let w = huber(r, knee);
             let a = Vector6::from_iterator(p.coords.cross(n).iter().chain(n.iter()).copied()) / *c;
             h += a * a.transpose() * w;
             g -= a * (w * r);
