@@ -93,11 +93,123 @@ pub struct CollisionModel {
     allowed_bodies: HashSet<(usize, usize)>,
     /// Minimum distance between checked bodies, metres.
     pub clearance: f64,
-    /// Per body, the convex hull of a triangle-mesh body (the part): a distance to it is a
-    /// lower bound of the distance to the mesh, at the cost of one GJK instead of a BVH
-    /// search over triangles.
-    hulls: Vec<Option<SharedShape>>,
+    /// Per triangle-mesh body (the part), its hull's points, for lower bounds on its
+    /// distances ([`CollisionModel::hull_lower_bound`]).
+    hulls: Vec<Option<MeshHull>>,
 }
+
+/// The extreme points of a triangle-mesh body (its convex hull's vertices, in the body's
+/// frame): the mesh's support in any direction is theirs, so a separating direction gives a
+/// lower bound on the distance to the mesh from a few hundred dot products instead of a
+/// search of its triangles.
+///
+/// parry's distance query on its own hull is not used: on the built-in gear it put a mesh
+/// vertex 7.4 mm from the hull although the hull holds it (their supports agree in every
+/// direction tried), and a box 6.5 mm farther from the hull than from the mesh — a bound
+/// above the distance it bounds. Only quickhull's points are used, through support points,
+/// once verified in f64 (a closed surface with every hull vertex and every mesh vertex
+/// behind every facet's plane); where that fails, the mesh's bounding-box corners (exact,
+/// looser) stand in for them.
+#[derive(Clone, Debug)]
+struct MeshHull {
+    points: Vec<nalgebra::Vector3<f64>>,
+}
+
+impl MeshHull {
+    fn of(mesh: &parry3d::shape::TriMesh) -> MeshHull {
+        let vertices = mesh.vertices();
+        let f = |v: &PVec| nalgebra::Vector3::new(v.x as f64, v.y as f64, v.z as f64);
+        let verified = parry3d::transformation::try_convex_hull(vertices)
+            .ok()
+            .filter(|(hull, triangles)| holds_all(hull, triangles, vertices));
+        let points = match verified {
+            Some((hull, _)) => hull.iter().map(f).collect(),
+            None => {
+                let b = mesh.local_aabb();
+                let (lo, hi) = (f(&b.mins), f(&b.maxs));
+                (0..8)
+                    .map(|k| {
+                        nalgebra::Vector3::from_fn(
+                            |axis, _| if k >> axis & 1 == 0 { lo[axis] } else { hi[axis] },
+                        )
+                    })
+                    .collect()
+            }
+        };
+        MeshHull { points }
+    }
+
+    /// The point of the mesh farthest along `d` (object frame) with the body at `pose`.
+    fn support(&self, pose: &Pose, d: &nalgebra::Vector3<f64>) -> nalgebra::Vector3<f64> {
+        let local = pose.rotation.inverse() * d;
+        let best = self
+            .points
+            .iter()
+            .max_by(|a, b| a.dot(&local).total_cmp(&b.dot(&local)))
+            .expect("a hull has points");
+        // A point: translated as well as turned.
+        (pose * nalgebra::Point3::from(*best)).coords
+    }
+}
+
+/// True when `triangles` over `vertices` form a closed surface with every one of `vertices`
+/// and `points` behind (or on) the plane of every triangle, oriented away from the hull's
+/// centroid — then the surface bounds a convex polyhedron holding all of `points`. In f64,
+/// where the planes of f32 corners are exact to ~1e-16 of their size: a point may stand
+/// out by at most 1e-12 of the hull's size.
+fn holds_all(vertices: &[PVec], triangles: &[[u32; 3]], points: &[PVec]) -> bool {
+    if vertices.len() < 4 || triangles.len() < 4 {
+        return false;
+    }
+    let mut edges: std::collections::HashMap<(u32, u32), u32> = std::collections::HashMap::new();
+    for t in triangles {
+        for k in 0..3 {
+            *edges.entry(ordered_u32(t[k], t[(k + 1) % 3])).or_default() += 1;
+        }
+    }
+    if edges.values().any(|&n| n != 2) {
+        return false;
+    }
+    let f = |v: &PVec| nalgebra::Vector3::new(v.x as f64, v.y as f64, v.z as f64);
+    let centroid = vertices.iter().map(f).sum::<nalgebra::Vector3<f64>>() / vertices.len() as f64;
+    let size = vertices
+        .iter()
+        .map(|v| (f(v) - centroid).norm())
+        .fold(0.0, f64::max);
+    let tolerance = 1e-12 * size.max(1e-9);
+    triangles.iter().all(|t| {
+        let [a, b, c] = t.map(|i| f(&vertices[i as usize]));
+        let mut n = (b - a).cross(&(c - a));
+        let len = n.norm();
+        if len <= 0.0 {
+            // A degenerate facet bounds nothing; its neighbours' planes do.
+            return true;
+        }
+        n /= len;
+        if n.dot(&(centroid - a)) > 0.0 {
+            n = -n;
+        }
+        vertices
+            .iter()
+            .chain(points)
+            .all(|p| n.dot(&(f(p) - a)) <= tolerance)
+    })
+}
+
+fn ordered_u32(a: u32, b: u32) -> (u32, u32) {
+    (a.min(b), a.max(b))
+}
+
+/// Steps of the iteration behind [`CollisionModel::hull_lower_bound`]: enough for its
+/// certificate to come within micrometres of the distance between bodies a few centimetres
+/// apart; each step costs one pass over the hull's points.
+const GILBERT_STEPS: usize = 32;
+
+/// How far beyond the clearance (metres) a lower bound on a pair's distance must be for the
+/// pair to be skipped without parry's exact query: far more than the f32 rounding of
+/// positions within a few metres (~1e-7 m) and of GJK's last digits (the move check allows
+/// 1e-6 m for those).
+const APART_SLACK: f64 = 1e-5;
 
 /// Distance between two balls' surfaces (negative when they overlap).
 fn sphere_gap(a: &(nalgebra::Point3<f64>, f64), b: &(nalgebra::Point3<f64>, f64)) -> f64 {
@@ -112,11 +224,7 @@ impl CollisionModel {
     pub fn new(bodies: Vec<CollisionBody>, clearance: f64) -> Self {
         let hulls = bodies
             .iter()
-            .map(|b| {
-                b.shape
-                    .as_trimesh()
-                    .and_then(|m| SharedShape::convex_hull(m.vertices()))
-            })
+            .map(|b| b.shape.as_trimesh().map(MeshHull::of))
             .collect();
         CollisionModel {
             hulls,
@@ -218,15 +326,10 @@ impl CollisionModel {
                 continue;
             }
             let (pa, pb) = (to_parry(&poses[a]), to_parry(&poses[b]));
-            if self.hulls[a].is_some() || self.hulls[b].is_some() {
-                let hull = |k: usize| self.hulls[k].as_ref().unwrap_or(&self.bodies[k].shape);
-                if let Ok(d) = parry3d::query::distance(&pa, &*hull(a).0, &pb, &*hull(b).0) {
-                    // Less a micrometre: GJK's distance may exceed the true one in its last digits.
-                    let d = d.distance as f64 - 1e-6;
-                    if settled(d, best) {
-                        best = best.min(step(d));
-                        continue;
-                    }
+            if let Some(d) = self.hull_lower_bound(poses, &spheres, a, b) {
+                if settled(d, best) {
+                    best = best.min(step(d));
+                    continue;
                 }
             }
             let d = parry3d::query::distance(&pa, &*self.bodies[a].shape.0, &pb, &*self.bodies[b].shape.0);
@@ -252,14 +355,94 @@ impl CollisionModel {
     /// frame; `None` when the configuration is collision-free.
     pub fn first_collision(&self, poses: &[Pose]) -> Option<(usize, usize)> {
         let pp: Vec<PPose> = poses.iter().map(to_parry).collect();
+        let spheres = self.spheres(poses);
         for a in 0..self.bodies.len() {
             for b in a + 1..self.bodies.len() {
-                if self.checked(a, b) && self.pair_collides(&pp[a], a, &pp[b], b) {
+                if self.checked(a, b)
+                    && !self.certainly_apart(poses, &spheres, a, b)
+                    && self.pair_collides(&pp[a], a, &pp[b], b)
+                {
                     return Some((a, b));
                 }
             }
         }
         None
+    }
+
+    /// True only when bodies `a` and `b` are certainly farther apart than the clearance by
+    /// more than [`APART_SLACK`]: their bounding spheres are, or the supports of a
+    /// triangle-mesh body's hull say so. Such a pair is one `pair_collides` calls free, so
+    /// skipping it changes no verdict; on a 69 000-face part it replaces a search of the
+    /// part's triangles by a few hundred dot products (refinement on the rabbit: 1.8 of
+    /// 5.7 ms per evaluation went to that search).
+    fn certainly_apart(
+        &self,
+        poses: &[Pose],
+        spheres: &[(nalgebra::Point3<f64>, f64)],
+        a: usize,
+        b: usize,
+    ) -> bool {
+        let beyond = self.clearance + APART_SLACK;
+        sphere_gap(&spheres[a], &spheres[b]) > beyond
+            || self
+                .hull_lower_bound(poses, spheres, a, b)
+                .is_some_and(|d| d > beyond)
+    }
+
+    /// A lower bound on the distance between bodies `a` and `b` at `poses` when one of them
+    /// is a triangle mesh (see [`MeshHull`]), from the bodies' support points alone.
+    ///
+    /// Gilbert's iteration (Frank–Wolfe with exact line search) for the point `x` of the
+    /// Minkowski difference `A − B` nearest the origin; at each step the support `w` of
+    /// `A − B` against `x` certifies `distance ≥ x·w / |x|` (no point of `A − B` lies below
+    /// that plane). The bound is the best certificate met, valid however early the
+    /// iteration stops. `None` when neither body is a mesh or the other has no support map.
+    fn hull_lower_bound(
+        &self,
+        poses: &[Pose],
+        spheres: &[(nalgebra::Point3<f64>, f64)],
+        a: usize,
+        b: usize,
+    ) -> Option<f64> {
+        if self.hulls[a].is_none() && self.hulls[b].is_none() {
+            return None;
+        }
+        let support = |k: usize, d: &nalgebra::Vector3<f64>| -> Option<nalgebra::Vector3<f64>> {
+            match &self.hulls[k] {
+                Some(h) => Some(h.support(&poses[k], d)),
+                None => {
+                    let map = self.bodies[k].shape.as_support_map()?;
+                    let p = map.support_point(
+                        &to_parry(&poses[k]),
+                        PVec::new(d.x as f32, d.y as f32, d.z as f32),
+                    );
+                    Some(nalgebra::Vector3::new(p.x as f64, p.y as f64, p.z as f64))
+                }
+            }
+        };
+        // The support of A − B towards −u: A's point farthest along −u less B's along u.
+        let lowest = |u: &nalgebra::Vector3<f64>| Some(support(a, &-u)? - support(b, u)?);
+        let start = spheres[a].0 - spheres[b].0;
+        let mut x = lowest(&start.try_normalize(1e-15).unwrap_or_else(nalgebra::Vector3::x))?;
+        let mut best = f64::NEG_INFINITY;
+        for _ in 0..GILBERT_STEPS {
+            let norm = x.norm();
+            if norm <= 0.0 {
+                break;
+            }
+            let u = x / norm;
+            let w = lowest(&u)?;
+            let certified = u.dot(&w);
+            best = best.max(certified);
+            if norm - certified <= 1e-9 {
+                break;
+            }
+            let step = x - w;
+            let gamma = (x.dot(&step) / step.norm_squared()).clamp(0.0, 1.0);
+            x -= step * gamma;
+        }
+        // Less a micrometre: f32 shapes and poses within a few metres round by ~1e-7 m.
+        best.is_finite().then_some(best - 1e-6)
     }
 
     /// Are bodies `a` and `b` at these poses closer than the clearance? The one verdict of
@@ -355,5 +538,108 @@ mod tests {
         let mut m2 = m.clone();
         m2.allow_groups(0, 1);
         assert!(m2.first_collision(&at(0.0)).is_none(), "allowed pair");
+    }
+
+    #[test]
+    fn skipped_pairs_are_the_pairs_parry_calls_free() {
+        // The gear as a triangle mesh against a small box, placed at random around it and at
+        // distances across the clearance: the verdict with the sphere and hull prefilters is
+        // the exact query's at every placement, and both verdicts occur.
+        use rand::{Rng, SeedableRng};
+        let s = crate::test_support::example_surface("gear");
+        let verts: Vec<PVec> = s
+            .vertices
+            .iter()
+            .map(|p| PVec::new(p.x as f32, p.y as f32, p.z as f32))
+            .collect();
+        let gear = SharedShape::trimesh(verts, s.triangles.clone()).unwrap();
+        let bodies = vec![
+            CollisionBody {
+                name: "gear".into(),
+                group: 0,
+                shape: gear,
+            },
+            CollisionBody {
+                name: "box".into(),
+                group: 1,
+                shape: SharedShape::cuboid(0.004, 0.006, 0.002),
+            },
+        ];
+        let m = CollisionModel::new(bodies, 0.002);
+        let centre = s.bbox_center();
+        let reach = 0.5 * s.diagonal();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let (mut hits, mut misses) = (0, 0);
+        let mut tightest = f64::INFINITY;
+        for _ in 0..3000 {
+            let dir = Vector3::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            )
+            .normalize();
+            let r = reach * rng.random_range(0.3..1.3);
+            let rot = UnitQuaternion::from_scaled_axis(Vector3::new(
+                rng.random_range(-3.0..3.0),
+                rng.random_range(-3.0..3.0),
+                rng.random_range(-3.0..3.0),
+            ));
+            // The gear itself away from the origin and turned, so that the hull's points
+            // must be placed like the mesh.
+            let gear_pose = Pose::from_parts(
+                Translation3::new(0.3, -0.2, 0.1),
+                UnitQuaternion::from_scaled_axis(Vector3::new(0.4, -1.1, 0.7)),
+            );
+            let poses = vec![
+                gear_pose,
+                gear_pose * Pose::from_parts(Translation3::from(centre.coords + dir * r), rot),
+            ];
+            let exact = m.pair_collides(&to_parry(&poses[0]), 0, &to_parry(&poses[1]), 1);
+            // The hull's bound never exceeds the mesh's own distance: parry finds nothing of
+            // the mesh within it (parry's `distance` on a mesh is no reference: it returned 0
+            // for a box 0.5 mm clear of the gear's hull).
+            let (pa, pb) = (to_parry(&poses[0]), to_parry(&poses[1]));
+            let bound = m.hull_lower_bound(&poses, &m.spheres(&poses), 0, 1).unwrap();
+            if bound > 1e-6 {
+                let within = closest_points(
+                    &pa,
+                    &*m.bodies[0].shape.0,
+                    &pb,
+                    &*m.bodies[1].shape.0,
+                    (bound - 1e-6) as f32,
+                );
+                assert!(
+                    matches!(within, Ok(ClosestPoints::Disjoint)),
+                    "bound {bound}: {within:?}"
+                );
+            }
+            // Against the nearest vertex's distance (≥ the mesh's), the bound's slack.
+            let to_box = poses[1].inverse();
+            let nearest_vertex = s
+                .vertices
+                .iter()
+                .map(|v| {
+                    let q = to_box * (gear_pose * v);
+                    let half = [0.004, 0.006, 0.002];
+                    (0..3)
+                        .map(|k| (q[k].abs() - half[k]).max(0.0).powi(2))
+                        .sum::<f64>()
+                        .sqrt()
+                })
+                .fold(f64::INFINITY, f64::min);
+            tightest = tightest.min(nearest_vertex - bound);
+            assert_eq!(m.first_collision(&poses).is_some(), exact, "{poses:?}");
+            if exact {
+                hits += 1;
+            } else {
+                misses += 1;
+            }
+        }
+        // The bound is not vacuous: somewhere it comes within 0.1 mm of a vertex's distance.
+        assert!(
+            tightest < 1e-4,
+            "closest bound {tightest} m below the nearest vertex"
+        );
+        assert!(hits > 300 && misses > 300, "{hits} collisions, {misses} free");
     }
 }
