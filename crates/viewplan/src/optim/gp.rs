@@ -54,9 +54,17 @@ impl Gp {
         let sf2 = theta[d].exp();
         let sn2 = theta[d + 1].exp();
         let n = x.len();
-        let k = DMatrix::from_fn(n, n, |i, j| {
-            sf2 * matern52(scaled_distance(&x[i], &x[j], &inv_ls)) + if i == j { sn2 + 1e-10 } else { 0.0 }
-        });
+        // Symmetric: each entry above the diagonal computed once and mirrored (the distance
+        // is the same either way round, bit for bit), half the exponentials.
+        let mut k = DMatrix::zeros(n, n);
+        for j in 0..n {
+            for i in 0..j {
+                let v = sf2 * matern52(scaled_distance(&x[i], &x[j], &inv_ls));
+                k[(i, j)] = v;
+                k[(j, i)] = v;
+            }
+            k[(j, j)] = sf2 * matern52(0.0) + (sn2 + 1e-10);
+        }
         let chol = k.cholesky()?;
         let alpha = chol.solve(y);
         let logdet: f64 = chol.l_dirty().diagonal().iter().map(|v| v.ln()).sum::<f64>() * 2.0;

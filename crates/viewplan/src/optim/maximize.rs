@@ -4,6 +4,7 @@
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
 
 use super::acquisition::expected_improvement;
 use super::domain_reduction::{DomainReduction, DomainReductionParams};
@@ -140,10 +141,12 @@ pub fn maximize(
         };
         // Score random points in the current box (half of them near the incumbent), then
         // polish the three best with Nelder–Mead.
+        // The points are drawn in sequence (the seed fixes them), scored and polished in
+        // parallel: the same scores and polished points at any thread count.
         let incumbent = to_unit(&result.best_x);
-        let mut scored: Vec<(f64, Vec<f64>)> = (0..opts.acquisition_samples)
+        let samples: Vec<Vec<f64>> = (0..opts.acquisition_samples)
             .map(|i| {
-                let u: Vec<f64> = unit_box
+                unit_box
                     .iter()
                     .enumerate()
                     .map(|(k, [lo, hi])| {
@@ -154,15 +157,18 @@ pub fn maximize(
                             (incumbent[k] + rng.random_range(-w..=w)).clamp(*lo, *hi)
                         }
                     })
-                    .collect();
-                (ei(&u), u)
+                    .collect()
             })
             .collect();
+        let mut scored: Vec<(f64, Vec<f64>)> = samples.into_par_iter().map(|u| (ei(&u), u)).collect();
         scored.sort_by(|a, b| b.0.total_cmp(&a.0));
         let mut best_u = scored[0].1.clone();
         let mut best_ei = scored[0].0;
-        for (_, u) in scored.iter().take(3) {
-            let (x, v) = nelder_mead(&|p: &[f64]| -ei(p), u, &unit_box, 30 + 10 * free.len());
+        let polished: Vec<(Vec<f64>, f64)> = scored[..scored.len().min(3)]
+            .par_iter()
+            .map(|(_, u)| nelder_mead(&|p: &[f64]| -ei(p), u, &unit_box, 30 + 10 * free.len()))
+            .collect();
+        for (x, v) in polished {
             if -v > best_ei {
                 best_ei = -v;
                 best_u = x;
