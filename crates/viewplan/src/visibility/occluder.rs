@@ -137,6 +137,55 @@ impl Occluder {
     }
 }
 
+/// An occluder as seen from one eye (a device centre, for one pose): the cone of directions
+/// from the eye that meet its bounding ball. A shadow segment from the eye whose direction
+/// leaves the cone misses the ball, hence the occluder — a dot product and a cross term
+/// instead of a test in the shape's frame, for what most segments of a pose are.
+#[derive(Clone, Debug)]
+pub struct OccluderInSight {
+    occluder: Occluder,
+    eye: Point3<f64>,
+    /// Unit direction from the eye to the ball's centre.
+    axis: Vector3<f64>,
+    /// `r²` and `D² − r²` of the ball (radius `r` grown by a margin, centre at `D`); `None`
+    /// when the eye is inside it (every direction may meet it).
+    cone: Option<(f64, f64)>,
+}
+
+impl OccluderInSight {
+    pub fn new(occluder: Occluder, eye: Point3<f64>) -> Self {
+        let (centre, radius) = occluder.ball;
+        let to_centre = centre - eye;
+        let distance = to_centre.norm();
+        // The margin (1e-9 of the radius, 1e-7 of the distance, i.e. 1e-7 rad) dwarfs the
+        // rounding of the test below, so every direction it rejects truly misses the ball.
+        let r = radius * (1.0 + 1e-9) + 1e-7 * distance;
+        let cone = (distance > r).then(|| (r * r, distance * distance - r * r));
+        OccluderInSight {
+            axis: to_centre / distance.max(f64::MIN_POSITIVE),
+            occluder,
+            eye,
+            cone,
+        }
+    }
+
+    /// Does the segment from the eye to `to` pass through the occluder? The verdict of
+    /// [`Occluder::blocks`], which runs only for segments inside the cone.
+    #[inline]
+    pub fn blocks_to(&self, to: &Point3<f64>) -> bool {
+        if let Some((r2, far2)) = self.cone {
+            let d = to - self.eye;
+            let along = d.dot(&self.axis);
+            // The ball lies wholly ahead (its points have `along ≥ D − r > 0`); within the
+            // cone `tan²θ = perp²/along² ≤ r²/(D² − r²)`.
+            if along <= 0.0 || (d - self.axis * along).norm_squared() * far2 > along * along * r2 {
+                return false;
+            }
+        }
+        self.occluder.blocks(&self.eye, to)
+    }
+}
+
 /// The part `[t0, t1]` of the segment `a + t·d` inside the slab `|x| ≤ h` of one axis, or
 /// `None` when it misses the slab (the slab test of boxes and cylinders' end caps).
 fn clip_to_slab(a: f64, d: f64, h: f64, (t0, t1): (f64, f64)) -> Option<(f64, f64)> {
@@ -238,6 +287,68 @@ mod tests {
         assert!(
             dismissed > 200 && kept_and_blocking > 100,
             "{dismissed} {kept_and_blocking}"
+        );
+    }
+
+    #[test]
+    fn an_occluder_in_sight_blocks_exactly_what_the_occluder_blocks() {
+        // Every shape at random poses, seen from eyes near and far (some inside its ball),
+        // segments aimed at random points around the ball and at its rim (grazing): the
+        // cone's verdict is the shape test's, and the cone rejects most segments.
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let shapes = [
+            OccluderShape::Cuboid {
+                half_extents: Vector3::new(0.05, 0.02, 0.03),
+            },
+            OccluderShape::Cylinder {
+                radius: 0.03,
+                half_height: 0.06,
+            },
+            OccluderShape::Sphere { radius: 0.04 },
+            OccluderShape::Mesh(Box::new(SegmentMesh::new(&[[
+                Point3::new(-0.05, -0.05, 0.0),
+                Point3::new(0.05, -0.05, 0.0),
+                Point3::new(0.0, 0.06, 0.01),
+            ]]))),
+        ];
+        let (mut rejected, mut blocked) = (0, 0);
+        for shape in shapes {
+            let shape = Arc::new(shape);
+            for _ in 0..200 {
+                let mut r = || rng.random_range(-0.4..0.4);
+                let pose = Pose::new(Vector3::new(r(), r(), r()), Vector3::new(r(), r(), r()) * 4.0);
+                let o = Occluder::new(shape.clone(), pose);
+                let (centre, radius) = o.ball;
+                let eye = centre + Vector3::new(r(), r(), r()) * rng.random_range(0.1..3.0);
+                let seen = OccluderInSight::new(o.clone(), eye);
+                for k in 0..40 {
+                    let mut r = || rng.random_range(-1.0..1.0);
+                    let dir = Vector3::new(r(), r(), r()).normalize();
+                    // Half the ends around the ball, half just past its rim as seen from
+                    // the eye (the cone's edge).
+                    let end = if k % 2 == 0 {
+                        centre + dir * radius * 3.0 * rng.random_range(0.0..1.0)
+                    } else {
+                        let axis = (centre - eye).normalize();
+                        let across = (dir - axis * dir.dot(&axis)).normalize();
+                        let rim = centre + across * radius * rng.random_range(0.999..1.001);
+                        eye + (rim - eye) * rng.random_range(0.5..2.0)
+                    };
+                    let exact = o.blocks(&eye, &end);
+                    assert_eq!(seen.blocks_to(&end), exact, "eye {eye:?} end {end:?}");
+                    blocked += usize::from(exact);
+                    rejected += usize::from(seen.cone.is_some_and(|(r2, far2)| {
+                        let d = end - eye;
+                        let along = d.dot(&seen.axis);
+                        along <= 0.0 || (d - seen.axis * along).norm_squared() * far2 > along * along * r2
+                    }));
+                }
+            }
+        }
+        assert!(
+            rejected > 5000 && blocked > 1000,
+            "{rejected} rejected, {blocked} blocked"
         );
     }
 

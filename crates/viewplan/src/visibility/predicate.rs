@@ -13,7 +13,7 @@ use super::bvh::TriangleBvh;
 use super::clear_cones::{ClearCones, NO_CONE};
 use super::face_clusters::{FaceCluster, FaceClusters};
 use super::matrix::VisibilityMatrix;
-use super::occluder::Occluder;
+use super::occluder::{Occluder, OccluderInSight};
 use super::segment_bvh::SegmentMesh;
 use super::segment_triangle::{ShadowMesh, P3};
 use super::view_cone::ViewCone;
@@ -157,11 +157,11 @@ impl Visibility {
         to: &Point3<f64>,
         normal: &Vector3<f64>,
         clear_cos: f64,
-        occluders: &[Occluder],
+        occluders: &[OccluderInSight],
     ) -> bool {
         let u = from - to;
         (u.dot(normal) >= clear_cos * u.norm() || self.shadow.segment_clear(from, to))
-            && !occluders.iter().any(|o| o.blocks(from, to))
+            && !occluders.iter().any(|o| o.blocks_to(to))
     }
 
     /// The visibility predicate (conditions 1–5) for a point `p` with unit normal `n` on the
@@ -330,8 +330,8 @@ impl Visibility {
 struct PlacedDevice {
     to_device: Pose,
     centre: Point3<f64>,
-    /// The occluders that may block a segment from the part to this device.
-    occluders: Vec<Occluder>,
+    /// The occluders that may block a segment from the part to this device, as seen from it.
+    occluders: Vec<OccluderInSight>,
 }
 
 /// Per-pose constants: the camera (and projector) centre and inverse pose, and for each
@@ -341,7 +341,7 @@ struct PlacedDevice {
 struct PoseContext {
     to_camera: Pose,
     camera_centre: Point3<f64>,
-    camera_occluders: Vec<Occluder>,
+    camera_occluders: Vec<OccluderInSight>,
     projector: Option<PlacedDevice>,
 }
 
@@ -362,7 +362,7 @@ impl PoseContext {
             occluders
                 .iter()
                 .filter(|o| o.may_block_between(eye, &part_centre, part_radius))
-                .cloned()
+                .map(|o| OccluderInSight::new(o.clone(), *eye))
                 .collect()
         };
         let projector = vis.projector.as_ref().map(|(_, h_c_p)| {
