@@ -160,7 +160,7 @@ impl OccluderInSight {
         // The margin (1e-9 of the radius, 1e-7 of the distance, i.e. 1e-7 rad) dwarfs the
         // rounding of the test below, so every direction it rejects truly misses the ball.
         let r = radius * (1.0 + 1e-9) + 1e-7 * distance;
-        let cone = (distance > r).then(|| (r * r, distance * distance - r * r));
+        let cone = (distance > r).then_some((r * r, distance * distance - r * r));
         OccluderInSight {
             axis: to_centre / distance.max(f64::MIN_POSITIVE),
             occluder,
