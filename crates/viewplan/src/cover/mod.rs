@@ -61,6 +61,9 @@ pub enum CoverStatus {
     /// A pool too large for one ILP (see `sifting`): the ILP's cover over the LP's working
     /// set, against the LP bound of the whole pool (see the gap).
     WorkingSet,
+    /// A part too large for one ILP (the global method's sample of its faces): the ILP's
+    /// cover of the sample fell short over all faces and was completed greedily.
+    SampleCompleted,
     /// Nothing to cover.
     Empty,
 }

@@ -40,6 +40,7 @@ use crate::error::Error;
 use crate::reachable::ReachableSurface;
 use crate::refine::{PoseOrigin, PosePool};
 use crate::scene::Scene;
+use crate::visibility::VisibilityMatrix;
 
 pub use adaptive_pool::{AimOptions, AimRound};
 pub use column_generation::{GenerationOptions, GenerationRound, LpTarget};
@@ -383,7 +384,11 @@ const SAMPLE_MARGIN: f64 = 0.001;
 /// column generation modelled a sample of the faces (`modelled`), the ILP over all of them is
 /// out of reach too (on the rabbit it did not find a bound in 30 s), so it is solved over the
 /// sample with the target raised by [`SAMPLE_MARGIN`], and kept if it reaches `required`
-/// over all faces; otherwise greedy over all faces is the cover.
+/// over all faces. Where it falls short, it is completed greedily over all faces, and kept
+/// unless greedy over all faces alone needs fewer poses (on the rabbit: the sample's 10
+/// poses missed 104 faces of the requirement, and the greedy cover over all faces took 13).
+/// Neither fallback solves an LP: no bound is claimed over a sample, and the LP over all
+/// faces cost the rabbit 60 s for a number nobody read.
 fn exact_cover(
     pool: &PosePool,
     active: &[usize],
@@ -393,14 +398,14 @@ fn exact_cover(
     opts: &CoverOptions,
 ) -> CoverSolution {
     if modelled.count() == inspectable.count() {
-        return cover_over(pool, active, inspectable.clone(), opts);
+        return cover_over(pool, active, inspectable.clone(), opts, true);
     }
     let target = opts.coverage_target.unwrap_or(1.0);
     let o = CoverOptions {
         coverage_target: Some((target + SAMPLE_MARGIN).min(1.0)),
         ..*opts
     };
-    let sol = cover_over(pool, active, modelled.clone(), &o);
+    let mut sol = cover_over(pool, active, modelled.clone(), &o, true);
     if !sol.chosen.is_empty() && covered_faces(pool, &sol.chosen, inspectable) >= required {
         return sol;
     }
@@ -408,7 +413,55 @@ fn exact_cover(
         exact: false,
         ..*opts
     };
-    cover_over(pool, active, inspectable.clone(), &greedy_only)
+    let greedy = cover_over(pool, active, inspectable.clone(), &greedy_only, false);
+    if sol.chosen.is_empty() {
+        return greedy;
+    }
+    let completed = complete_greedily(&pool.visibility, active, &sol.chosen, inspectable, required);
+    if completed.len() > greedy.chosen.len() || covered_faces(pool, &completed, inspectable) < required {
+        return greedy;
+    }
+    sol.chosen = completed;
+    sol.status = cover::CoverStatus::SampleCompleted;
+    sol.greedy = greedy.chosen;
+    sol
+}
+
+/// `chosen` and, one at a time, the pose of `active` that adds the most of the
+/// `inspectable` faces still unseen (the lowest index on ties), until `required` of them are
+/// seen or no pose adds any. Sorted.
+fn complete_greedily(
+    visibility: &VisibilityMatrix,
+    active: &[usize],
+    chosen: &[usize],
+    inspectable: &BitSet,
+    required: usize,
+) -> Vec<usize> {
+    let mut chosen = chosen.to_vec();
+    let mut seen = visibility.union(&chosen);
+    seen.intersect_with(inspectable);
+    while seen.count() < required {
+        let best = active
+            .iter()
+            .filter(|p| !chosen.contains(p))
+            .map(|&p| {
+                let mut new = visibility.column(p).clone();
+                new.intersect_with(inspectable);
+                new.subtract(&seen);
+                (p, new.count())
+            })
+            .max_by(|a, b| a.1.cmp(&b.1).then(b.0.cmp(&a.0)));
+        match best {
+            Some((p, gain)) if gain > 0 => {
+                seen.union_with(visibility.column(p));
+                seen.intersect_with(inspectable);
+                chosen.push(p);
+            }
+            _ => break,
+        }
+    }
+    chosen.sort_unstable();
+    chosen
 }
 
 /// The exact partial cover over the poses `active` of `pool`, with its indices mapped back
@@ -416,9 +469,15 @@ fn exact_cover(
 /// reported it optimal on the built-in gear although a cover of 25 exists against its 29;
 /// from greedy's it finds the 25.) One model over `active`, never sifted: column generation
 /// has already priced the pool.
-fn cover_over(pool: &PosePool, active: &[usize], inspectable: BitSet, opts: &CoverOptions) -> CoverSolution {
+fn cover_over(
+    pool: &PosePool,
+    active: &[usize],
+    inspectable: BitSet,
+    opts: &CoverOptions,
+    with_lp_bound: bool,
+) -> CoverSolution {
     let m = pool.visibility.restricted_to(active);
-    let mut sol = cover::solve_directly(&m, &inspectable, opts, true);
+    let mut sol = cover::solve_directly(&m, &inspectable, opts, with_lp_bound);
     let map = |v: &mut Vec<usize>| {
         for k in v.iter_mut() {
             *k = active[*k];
@@ -531,6 +590,42 @@ mod tests {
             assert!(checker.valid(&pool.q[k]));
             assert_eq!(pool.visibility.column(k), &checker.column_at(&pool.q[k]));
         }
+    }
+
+    #[test]
+    fn a_sample_cover_that_falls_short_is_completed_by_the_poses_adding_most() {
+        // 8 faces, face 7 not inspectable. Poses: 0 {0,1,2}, 1 {3,4}, 2 {5,6,7}, 3 {5},
+        // 4 {6, 5}, 5 {0,1,2,3,4,5,6} (not active). The sample's cover {0} sees 3 faces.
+        let cols = [
+            vec![0, 1, 2],
+            vec![3, 4],
+            vec![5, 6, 7],
+            vec![5],
+            vec![6, 5],
+            vec![0, 1, 2, 3, 4, 5, 6],
+        ];
+        let m = VisibilityMatrix::from_columns(
+            8,
+            cols.iter()
+                .map(|c| BitSet::from_fn(8, |f| c.contains(&f)))
+                .collect(),
+        );
+        let inspectable = BitSet::from_fn(8, |f| f < 7);
+        let active = [0, 1, 2, 3, 4];
+        // Six faces: pose 1 or pose 2/4 adds two inspectable faces each (pose 2's third is
+        // not inspectable); the lowest index wins the tie, then one more is needed.
+        assert_eq!(complete_greedily(&m, &active, &[0], &inspectable, 5), vec![0, 1]);
+        assert_eq!(
+            complete_greedily(&m, &active, &[0], &inspectable, 6),
+            vec![0, 1, 2]
+        );
+        assert_eq!(
+            complete_greedily(&m, &active, &[0], &inspectable, 7),
+            vec![0, 1, 2]
+        );
+        // Already enough: nothing added; more than the active poses can see: all they add.
+        assert_eq!(complete_greedily(&m, &active, &[0], &inspectable, 3), vec![0]);
+        assert_eq!(complete_greedily(&m, &[0, 3], &[0], &inspectable, 7), vec![0, 3]);
     }
 
     #[test]
