@@ -242,11 +242,9 @@ mod tests {
         assert!(!b.blocks(&Point3::new(-1.0, 0.0, 0.52), &Point3::new(1.0, 0.0, 0.52)));
     }
 
-    #[test]
-    fn an_occluder_dismissed_for_a_ball_blocks_no_segment_into_it() {
-        use rand::{Rng, SeedableRng};
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
-        let shapes = [
+    /// A box, a cylinder, a sphere and a one-triangle mesh, a few centimetres each.
+    fn one_of_each_shape() -> [OccluderShape; 4] {
+        [
             OccluderShape::Cuboid {
                 half_extents: Vector3::new(0.05, 0.02, 0.03),
             },
@@ -260,7 +258,14 @@ mod tests {
                 Point3::new(0.05, -0.05, 0.0),
                 Point3::new(0.0, 0.06, 0.01),
             ]]))),
-        ];
+        ]
+    }
+
+    #[test]
+    fn an_occluder_dismissed_for_a_ball_blocks_no_segment_into_it() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
+        let shapes = one_of_each_shape();
         let mut r = || rng.random_range(-0.4..0.4);
         let (mut dismissed, mut kept_and_blocking) = (0, 0);
         for shape in shapes {
@@ -297,21 +302,7 @@ mod tests {
         // cone's verdict is the shape test's, and the cone rejects most segments.
         use rand::{Rng, SeedableRng};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
-        let shapes = [
-            OccluderShape::Cuboid {
-                half_extents: Vector3::new(0.05, 0.02, 0.03),
-            },
-            OccluderShape::Cylinder {
-                radius: 0.03,
-                half_height: 0.06,
-            },
-            OccluderShape::Sphere { radius: 0.04 },
-            OccluderShape::Mesh(Box::new(SegmentMesh::new(&[[
-                Point3::new(-0.05, -0.05, 0.0),
-                Point3::new(0.05, -0.05, 0.0),
-                Point3::new(0.0, 0.06, 0.01),
-            ]]))),
-        ];
+        let shapes = one_of_each_shape();
         let (mut rejected, mut blocked) = (0, 0);
         for shape in shapes {
             let shape = Arc::new(shape);
