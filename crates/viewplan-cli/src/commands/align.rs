@@ -134,29 +134,7 @@ pub fn run(args: &AlignArgs) -> Result<()> {
         }
     }
     if let Some(m) = &aligned.multi_view {
-        if m.moved {
-            println!(
-                "multi-view: {} overlapping scan pairs, {} iterations; the part deviates from its model by {:.1} µm (RMS over 2 mm patches, noise removed), so the scans' mutual residuals weigh {:.2}; the scans disagree by {:.1} µm after ICP against the model, {:.1} µm after",
-                m.pairs,
-                m.iterations,
-                m.deviation * 1e6,
-                m.deviation_share,
-                m.disagreement_before * 1e6,
-                m.disagreement_after * 1e6
-            );
-        } else if m.pairs == 0 {
-            println!(
-                "multi-view: no two scans share {} surface patches, so each stays where ICP against the model put it (the part deviates from its model by {:.1} µm)",
-                viewplan::alignment::MultiViewOptions::default().min_shared_patches,
-                m.deviation * 1e6
-            );
-        } else {
-            println!(
-                "multi-view: {} overlapping scan pairs; the part shows no deviation from its model, so the scans stay where ICP against it put them (they disagree by {:.1} µm, noise removed)",
-                m.pairs,
-                m.disagreement_before * 1e6
-            );
-        }
+        println!("multi-view: {}", m.describe());
     }
     let pct = |n: usize| 100.0 * n as f64 / aligned.inspectable.max(1) as f64;
     println!(

@@ -151,6 +151,39 @@ pub struct MultiViewSummary {
     /// The part's deviation from its model the scans show: RMS over 2 mm surface patches,
     /// along the normals, metres.
     pub deviation: f64,
+    /// The surface patches two scans must share to be compared (the option in use).
+    #[serde(skip)]
+    pub min_shared_patches: usize,
+}
+
+impl MultiViewSummary {
+    /// What the step did, in one sentence for the terminal and the report: it moved the
+    /// scans, or no two overlapped enough, or the part showed no deviation to remove.
+    pub fn describe(&self) -> String {
+        if self.moved {
+            format!(
+                "{} overlapping scan pairs, {} iterations; the part deviates from its model by {:.1} µm (RMS over 2 mm patches, noise removed), so the scans' mutual residuals weigh {:.2}; the scans disagree by {:.1} µm after ICP against the model, {:.1} µm after",
+                self.pairs,
+                self.iterations,
+                self.deviation * 1e6,
+                self.deviation_share,
+                self.disagreement_before * 1e6,
+                self.disagreement_after * 1e6
+            )
+        } else if self.pairs == 0 {
+            format!(
+                "no two scans share {} surface patches, so each stays where ICP against the model put it (the part deviates from its model by {:.1} µm)",
+                self.min_shared_patches,
+                self.deviation * 1e6
+            )
+        } else {
+            format!(
+                "{} overlapping scan pairs; the part shows no deviation from its model, so the scans stay where ICP against it put them (they disagree by {:.1} µm, noise removed)",
+                self.pairs,
+                self.disagreement_before * 1e6
+            )
+        }
+    }
 }
 
 /// All scans aligned, and the merged cloud.
@@ -493,6 +526,7 @@ pub fn align_scans(
             moved: m.moved,
             deviation_share: m.deviation_share,
             deviation: m.deviation,
+            min_shared_patches: options.multi_view.map_or(0, |o| o.min_shared_patches),
         }),
         distance: signed(&merged),
         distance_fk: signed(&merged_fk),
@@ -501,5 +535,45 @@ pub fn align_scans(
         faces_measured: count(&measured),
         faces_predicted: count(&predicted),
         inspectable: scene.inspectable.count,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_multi_view_sentence_says_which_case_it_is() {
+        let moved = MultiViewSummary {
+            iterations: 4,
+            pairs: 37,
+            disagreement_before: 39.3e-6,
+            disagreement_after: 0.0,
+            moved: true,
+            deviation_share: 0.25,
+            deviation: 43.5e-6,
+            min_shared_patches: 10,
+        };
+        let m = moved.describe();
+        assert!(
+            m.starts_with("37 overlapping scan pairs, 4 iterations") && m.contains("39.3 µm"),
+            "{m}"
+        );
+        // No pairs: the threshold quoted is the one in use.
+        let alone = MultiViewSummary {
+            pairs: 0,
+            moved: false,
+            min_shared_patches: 25,
+            ..moved
+        };
+        assert!(alone
+            .describe()
+            .starts_with("no two scans share 25 surface patches"));
+        let exact = MultiViewSummary {
+            moved: false,
+            deviation: 0.0,
+            ..moved
+        };
+        assert!(exact.describe().contains("shows no deviation"));
     }
 }

@@ -77,21 +77,7 @@ pub fn alignment_report(scene: &Scene, alignment: &Alignment, options: &AlignOpt
             "multi-view step",
             match &alignment.multi_view {
                 None => "off (--no-multi-view): each scan as ICP against the model put it".into(),
-                Some(m) if m.moved => format!(
-                    "{} overlapping scan pairs; the part deviates from its model by {:.1} µm (RMS over 2 mm patches, noise removed); the scans disagree by {:.1} µm after ICP against the model, {:.1} µm after the step",
-                    m.pairs,
-                    m.deviation * 1e6,
-                    m.disagreement_before * 1e6,
-                    m.disagreement_after * 1e6
-                ),
-                Some(m) if m.pairs == 0 => format!(
-                    "no scans overlap enough to compare; each as ICP against the model put it (the part deviates from its model by {:.1} µm)",
-                    m.deviation * 1e6
-                ),
-                Some(m) => format!(
-                    "{} overlapping scan pairs; the part shows no deviation from its model, so each scan stays as ICP against it put it",
-                    m.pairs
-                ),
+                Some(m) => m.describe(),
             },
         ),
         (
