@@ -3,17 +3,21 @@
 //! `min Σ x_j` s.t. `Σ_r w_r·y_r ≥ required`, `y_r ≤ Σ_{j sees r} x_j`, `0 ≤ y_r ≤ 1`, each
 //! with its LP relaxation for the bound. `x_j ∈ {0, 1}` in the ILPs.
 
+use std::time::{Duration, Instant};
+
 use highs::{ColProblem, HighsModelStatus, Model, RowProblem, Sense, SolvedModel};
 
 use crate::bitset::BitSet;
 
 /// How to solve: the ILP or its LP relaxation, a warm start (the chosen poses of a cover) and
-/// a time limit in seconds.
+/// a time limit in seconds from when the `Solve` is made. Building a model of 70 000 rows
+/// takes seconds, so HiGHS gets what is left of the limit when it starts, not the whole
+/// limit again (the 20 000-pose rabbit's cover overran its 150 s limit by 5.5 s).
 #[derive(Clone, Copy)]
 pub struct Solve<'a> {
     pub integer: bool,
     pub warm: Option<&'a [usize]>,
-    pub time_limit: f64,
+    deadline: Instant,
 }
 
 impl<'a> Solve<'a> {
@@ -22,7 +26,7 @@ impl<'a> Solve<'a> {
         Solve {
             integer: false,
             warm: None,
-            time_limit,
+            deadline: deadline_in(time_limit),
         }
     }
 
@@ -31,9 +35,24 @@ impl<'a> Solve<'a> {
         Solve {
             integer: true,
             warm: Some(warm),
-            time_limit,
+            deadline: deadline_in(time_limit),
         }
     }
+
+    /// Seconds left before the deadline; at least 0.1, so HiGHS always returns what its
+    /// start gives.
+    fn seconds_left(&self) -> f64 {
+        self.deadline
+            .saturating_duration_since(Instant::now())
+            .as_secs_f64()
+            .max(0.1)
+    }
+}
+
+/// `seconds` from now (a day at most: HiGHS's limits are finite and an `Instant` cannot
+/// hold an infinite one).
+fn deadline_in(seconds: f64) -> Instant {
+    Instant::now() + Duration::from_secs_f64(seconds.clamp(0.0, 86_400.0))
 }
 
 /// What one HiGHS solve gave.
@@ -64,7 +83,7 @@ fn configure(model: &mut Model, time_limit: f64) {
 /// also when stopped at the time limit with a solution.
 fn solve(mut model: Model, poses: usize, how: &Solve, warm: Option<&[f64]>) -> Option<IlpOutcome> {
     let integer = how.integer;
-    configure(&mut model, how.time_limit);
+    configure(&mut model, how.seconds_left());
     if let Some(w) = warm {
         let _ = model.try_set_solution(Some(w), None, None, None);
     }
@@ -123,10 +142,6 @@ pub fn full_cover(rows: &[BitSet], poses: usize, how: Solve) -> Option<IlpOutcom
         }
         cols
     });
-    let how = Solve {
-        time_limit: how.time_limit.max(0.1),
-        ..how
-    };
     solve(pb.optimise(Sense::Minimise), poses, &how, warm.as_deref())
 }
 
@@ -157,7 +172,6 @@ pub fn partial_cover(
     if how.integer {
         return partial_cover_of_rows(rows, weights, required, poses, how);
     }
-    let t0 = std::time::Instant::now();
     let often = OFTEN_SEEN.max(poses / 8);
     let mut modelled: Vec<bool> = rows.iter().map(|r| r.count() < often).collect();
     loop {
@@ -168,17 +182,9 @@ pub fn partial_cover(
             .sum();
         let sub_rows: Vec<BitSet> = ids.iter().map(|&r| rows[r].clone()).collect();
         let sub_weights: Vec<usize> = ids.iter().map(|&r| weights[r]).collect();
-        let remaining = (how.time_limit - t0.elapsed().as_secs_f64()).max(0.1);
-        let mut out = partial_cover_of_rows(
-            &sub_rows,
-            &sub_weights,
-            required.saturating_sub(free),
-            poses,
-            Solve {
-                time_limit: remaining,
-                ..how
-            },
-        )?;
+        // Every round's solve runs to the one deadline of `how`.
+        let mut out =
+            partial_cover_of_rows(&sub_rows, &sub_weights, required.saturating_sub(free), poses, how)?;
         // How much the solution covers each row left out (`None` for modelled rows).
         let cover: Vec<Option<f64>> = (0..rows.len())
             .map(|r| (!modelled[r]).then(|| rows[r].ones().map(|p| out.x[p]).sum::<f64>()))
