@@ -15,7 +15,8 @@
 //!    pool from below: the plan reports that bound and its gap.
 //! 5. The exact cover of the final active set is the plan — unless it needs more poses than
 //!    the start, or as many but less coverage, in which case the start stays: the global step
-//!    never makes the plan worse.
+//!    never makes the plan worse. On a part of many faces both covers run over a sample of
+//!    them, completed greedily where they fall short over all ([`sampled_cover`]).
 //! 6. [`merge`]: pairs of chosen poses are replaced by one configuration that sees what only
 //!    they saw, while the cover keeps its requirement.
 //!
@@ -29,18 +30,18 @@ pub mod aimed_views;
 pub mod column_generation;
 pub mod merge;
 pub mod pricing;
+mod sampled_cover;
 
 use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::bitset::BitSet;
 use crate::cover::{self, CoverOptions, CoverSolution};
 use crate::error::Error;
 use crate::reachable::ReachableSurface;
 use crate::refine::{PoseOrigin, PosePool};
 use crate::scene::Scene;
-use crate::visibility::VisibilityMatrix;
+use sampled_cover::{covered_faces, exact_cover, face_sample};
 
 pub use adaptive_pool::{AimOptions, AimRound};
 pub use column_generation::{GenerationOptions, GenerationRound, LpTarget};
@@ -56,13 +57,6 @@ const START_TIME_LIMIT: f64 = 3.0;
 /// Time limit of each LP of column generation, seconds at most: a failed LP ends column
 /// generation (the exact cover of what it has then still follows).
 const LP_TIME_LIMIT: f64 = 10.0;
-
-/// Column generation models at most this many inspectable faces: on a part with more, a
-/// uniform sample of them (seeded). The LP's rows are the patterns of poses seeing a face,
-/// and they multiply with the faces: on the 69 000-face rabbit, LPs over 250 poses took
-/// over 10 s each. Faces are many and alike, so a sample prices poses nearly as well; the
-/// final cover is exact over every face, and its LP bound is then not claimed.
-const MAX_LP_FACES: usize = 6_000;
 
 /// Passes of the search at most, each after the target rose with faces the last one found.
 const SEARCH_PASSES: usize = 3;
@@ -376,139 +370,6 @@ pub fn optimise(
     GlobalResult { pool, cover, report }
 }
 
-/// The margin over the target when the cover is solved over a sample of the faces: about
-/// twice the sampling error of a 0.2 % share over 6000 faces.
-const SAMPLE_MARGIN: f64 = 0.001;
-
-/// The exact partial cover over `active` seeing `required` of the `inspectable` faces. Where
-/// column generation modelled a sample of the faces (`modelled`), the ILP over all of them is
-/// out of reach too (on the rabbit it did not find a bound in 30 s), so it is solved over the
-/// sample with the target raised by [`SAMPLE_MARGIN`], and kept if it reaches `required`
-/// over all faces. Where it falls short, it is completed greedily over all faces, and kept
-/// unless greedy over all faces alone needs fewer poses (on the rabbit: the sample's 10
-/// poses missed 104 faces of the requirement, and the greedy cover over all faces took 13).
-/// Neither fallback solves an LP: no bound is claimed over a sample, and the LP over all
-/// faces cost the rabbit 60 s for a number nobody read.
-fn exact_cover(
-    pool: &PosePool,
-    active: &[usize],
-    inspectable: &BitSet,
-    modelled: &BitSet,
-    required: usize,
-    opts: &CoverOptions,
-) -> CoverSolution {
-    if modelled.count() == inspectable.count() {
-        return cover_over(pool, active, inspectable.clone(), opts, true);
-    }
-    let target = opts.coverage_target.unwrap_or(1.0);
-    let o = CoverOptions {
-        coverage_target: Some((target + SAMPLE_MARGIN).min(1.0)),
-        ..*opts
-    };
-    let mut sol = cover_over(pool, active, modelled.clone(), &o, true);
-    if !sol.chosen.is_empty() && covered_faces(pool, &sol.chosen, inspectable) >= required {
-        return sol;
-    }
-    let greedy_only = CoverOptions {
-        exact: false,
-        ..*opts
-    };
-    let greedy = cover_over(pool, active, inspectable.clone(), &greedy_only, false);
-    if sol.chosen.is_empty() {
-        return greedy;
-    }
-    let completed = complete_greedily(&pool.visibility, active, &sol.chosen, inspectable, required);
-    if completed.len() > greedy.chosen.len() || covered_faces(pool, &completed, inspectable) < required {
-        return greedy;
-    }
-    sol.chosen = completed;
-    sol.status = cover::CoverStatus::SampleCompleted;
-    sol.greedy = greedy.chosen;
-    sol
-}
-
-/// `chosen` and, one at a time, the pose of `active` that adds the most of the
-/// `inspectable` faces still unseen (the lowest index on ties), until `required` of them are
-/// seen or no pose adds any. Sorted.
-fn complete_greedily(
-    visibility: &VisibilityMatrix,
-    active: &[usize],
-    chosen: &[usize],
-    inspectable: &BitSet,
-    required: usize,
-) -> Vec<usize> {
-    let mut chosen = chosen.to_vec();
-    let mut seen = visibility.union(&chosen);
-    seen.intersect_with(inspectable);
-    while seen.count() < required {
-        let best = active
-            .iter()
-            .filter(|p| !chosen.contains(p))
-            .map(|&p| {
-                let mut new = visibility.column(p).clone();
-                new.intersect_with(inspectable);
-                new.subtract(&seen);
-                (p, new.count())
-            })
-            .max_by(|a, b| a.1.cmp(&b.1).then(b.0.cmp(&a.0)));
-        match best {
-            Some((p, gain)) if gain > 0 => {
-                seen.union_with(visibility.column(p));
-                seen.intersect_with(inspectable);
-                chosen.push(p);
-            }
-            _ => break,
-        }
-    }
-    chosen.sort_unstable();
-    chosen
-}
-
-/// The exact partial cover over the poses `active` of `pool`, with its indices mapped back
-/// to the pool. (Not warm-started from the start cover: with that incumbent HiGHS 1.x
-/// reported it optimal on the built-in gear although a cover of 25 exists against its 29;
-/// from greedy's it finds the 25.) One model over `active`, never sifted: column generation
-/// has already priced the pool.
-fn cover_over(
-    pool: &PosePool,
-    active: &[usize],
-    inspectable: BitSet,
-    opts: &CoverOptions,
-    with_lp_bound: bool,
-) -> CoverSolution {
-    let m = pool.visibility.restricted_to(active);
-    let mut sol = cover::solve_directly(&m, &inspectable, opts, with_lp_bound);
-    let map = |v: &mut Vec<usize>| {
-        for k in v.iter_mut() {
-            *k = active[*k];
-        }
-        v.sort_unstable();
-    };
-    map(&mut sol.chosen);
-    map(&mut sol.greedy);
-    sol
-}
-
-/// The faces of `mask`, or a uniform sample of [`MAX_LP_FACES`] of them.
-fn face_sample(mask: &BitSet, seed: u64) -> BitSet {
-    use rand::seq::SliceRandom;
-    use rand::SeedableRng;
-    let mut faces: Vec<usize> = mask.ones().collect();
-    if faces.len() <= MAX_LP_FACES {
-        return mask.clone();
-    }
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x4c50_4641);
-    faces.shuffle(&mut rng);
-    faces.truncate(MAX_LP_FACES);
-    BitSet::from_indices(mask.len(), faces)
-}
-
-fn covered_faces(pool: &PosePool, chosen: &[usize], inspectable: &BitSet) -> usize {
-    let mut u = pool.visibility.union(chosen);
-    u.intersect_with(inspectable);
-    u.count()
-}
-
 fn count_origins(pool: &PosePool) -> PoolCounts {
     let mut c = PoolCounts::default();
     for o in &pool.origin {
@@ -590,58 +451,6 @@ mod tests {
             assert!(checker.valid(&pool.q[k]));
             assert_eq!(pool.visibility.column(k), &checker.column_at(&pool.q[k]));
         }
-    }
-
-    #[test]
-    fn a_sample_cover_that_falls_short_is_completed_by_the_poses_adding_most() {
-        // 8 faces, face 7 not inspectable. Poses: 0 {0,1,2}, 1 {3,4}, 2 {5,6,7}, 3 {5},
-        // 4 {6, 5}, 5 {0,1,2,3,4,5,6} (not active). The sample's cover {0} sees 3 faces.
-        let cols = [
-            vec![0, 1, 2],
-            vec![3, 4],
-            vec![5, 6, 7],
-            vec![5],
-            vec![6, 5],
-            vec![0, 1, 2, 3, 4, 5, 6],
-        ];
-        let m = VisibilityMatrix::from_columns(
-            8,
-            cols.iter()
-                .map(|c| BitSet::from_fn(8, |f| c.contains(&f)))
-                .collect(),
-        );
-        let inspectable = BitSet::from_fn(8, |f| f < 7);
-        let active = [0, 1, 2, 3, 4];
-        // Six faces: pose 1 or pose 2/4 adds two inspectable faces each (pose 2's third is
-        // not inspectable); the lowest index wins the tie, then one more is needed.
-        assert_eq!(complete_greedily(&m, &active, &[0], &inspectable, 5), vec![0, 1]);
-        assert_eq!(
-            complete_greedily(&m, &active, &[0], &inspectable, 6),
-            vec![0, 1, 2]
-        );
-        assert_eq!(
-            complete_greedily(&m, &active, &[0], &inspectable, 7),
-            vec![0, 1, 2]
-        );
-        // Already enough: nothing added; more than the active poses can see: all they add.
-        assert_eq!(complete_greedily(&m, &active, &[0], &inspectable, 3), vec![0]);
-        assert_eq!(complete_greedily(&m, &[0, 3], &[0], &inspectable, 7), vec![0, 3]);
-    }
-
-    #[test]
-    fn column_generation_models_a_seeded_sample_of_a_very_large_part() {
-        let small = BitSet::from_fn(5000, |f| f % 3 != 0);
-        assert_eq!(face_sample(&small, 1), small, "small parts are modelled whole");
-        let large = BitSet::from_fn(30_000, |f| f % 4 != 0);
-        let a = face_sample(&large, 1);
-        assert_eq!(a.count(), MAX_LP_FACES);
-        assert_eq!(
-            a.count_and(&large),
-            MAX_LP_FACES,
-            "a sample of the inspectable faces"
-        );
-        assert_eq!(face_sample(&large, 1), a, "deterministic for a seed");
-        assert_ne!(face_sample(&large, 2), a);
     }
 
     fn small_options() -> GlobalOptions {
