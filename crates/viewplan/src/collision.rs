@@ -118,15 +118,14 @@ struct MeshHull {
 impl MeshHull {
     fn of(mesh: &parry3d::shape::TriMesh) -> MeshHull {
         let vertices = mesh.vertices();
-        let f = |v: &PVec| nalgebra::Vector3::new(v.x as f64, v.y as f64, v.z as f64);
         let verified = parry3d::transformation::try_convex_hull(vertices)
             .ok()
             .filter(|(hull, triangles)| holds_all(hull, triangles, vertices));
         let points = match verified {
-            Some((hull, _)) => hull.iter().map(f).collect(),
+            Some((hull, _)) => hull.iter().map(to_f64).collect(),
             None => {
                 let b = mesh.local_aabb();
-                let (lo, hi) = (f(&b.mins), f(&b.maxs));
+                let (lo, hi) = (to_f64(&b.mins), to_f64(&b.maxs));
                 (0..8)
                     .map(|k| {
                         nalgebra::Vector3::from_fn(
@@ -164,21 +163,20 @@ fn holds_all(vertices: &[PVec], triangles: &[[u32; 3]], points: &[PVec]) -> bool
     let mut edges: std::collections::HashMap<(u32, u32), u32> = std::collections::HashMap::new();
     for t in triangles {
         for k in 0..3 {
-            *edges.entry(ordered_u32(t[k], t[(k + 1) % 3])).or_default() += 1;
+            *edges.entry(ordered(t[k], t[(k + 1) % 3])).or_default() += 1;
         }
     }
     if edges.values().any(|&n| n != 2) {
         return false;
     }
-    let f = |v: &PVec| nalgebra::Vector3::new(v.x as f64, v.y as f64, v.z as f64);
-    let centroid = vertices.iter().map(f).sum::<nalgebra::Vector3<f64>>() / vertices.len() as f64;
+    let centroid = vertices.iter().map(to_f64).sum::<nalgebra::Vector3<f64>>() / vertices.len() as f64;
     let size = vertices
         .iter()
-        .map(|v| (f(v) - centroid).norm())
+        .map(|v| (to_f64(v) - centroid).norm())
         .fold(0.0, f64::max);
     let tolerance = 1e-12 * size.max(1e-9);
     triangles.iter().all(|t| {
-        let [a, b, c] = t.map(|i| f(&vertices[i as usize]));
+        let [a, b, c] = t.map(|i| to_f64(&vertices[i as usize]));
         let mut n = (b - a).cross(&(c - a));
         let len = n.norm();
         if len <= 0.0 {
@@ -192,12 +190,8 @@ fn holds_all(vertices: &[PVec], triangles: &[[u32; 3]], points: &[PVec]) -> bool
         vertices
             .iter()
             .chain(points)
-            .all(|p| n.dot(&(f(p) - a)) <= tolerance)
+            .all(|p| n.dot(&(to_f64(p) - a)) <= tolerance)
     })
-}
-
-fn ordered_u32(a: u32, b: u32) -> (u32, u32) {
-    (a.min(b), a.max(b))
 }
 
 /// Steps of the iteration behind [`CollisionModel::hull_lower_bound`]: enough for its
@@ -216,8 +210,13 @@ fn sphere_gap(a: &(nalgebra::Point3<f64>, f64), b: &(nalgebra::Point3<f64>, f64)
     (a.0 - b.0).norm() - a.1 - b.1
 }
 
-fn ordered(a: usize, b: usize) -> (usize, usize) {
+fn ordered<T: Ord + Copy>(a: T, b: T) -> (T, T) {
     (a.min(b), a.max(b))
+}
+
+/// A parry (f32) vector in f64.
+fn to_f64(v: &PVec) -> nalgebra::Vector3<f64> {
+    nalgebra::Vector3::new(v.x as f64, v.y as f64, v.z as f64)
 }
 
 impl CollisionModel {
@@ -416,7 +415,7 @@ impl CollisionModel {
                         &to_parry(&poses[k]),
                         PVec::new(d.x as f32, d.y as f32, d.z as f32),
                     );
-                    Some(nalgebra::Vector3::new(p.x as f64, p.y as f64, p.z as f64))
+                    Some(to_f64(&p))
                 }
             }
         };
