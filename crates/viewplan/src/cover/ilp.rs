@@ -18,6 +18,8 @@ pub struct Solve<'a> {
     pub integer: bool,
     pub warm: Option<&'a [usize]>,
     deadline: Instant,
+    /// The time limit asked for, seconds.
+    limit: f64,
 }
 
 impl<'a> Solve<'a> {
@@ -27,6 +29,7 @@ impl<'a> Solve<'a> {
             integer: false,
             warm: None,
             deadline: deadline_in(time_limit),
+            limit: time_limit,
         }
     }
 
@@ -36,17 +39,28 @@ impl<'a> Solve<'a> {
             integer: true,
             warm: Some(warm),
             deadline: deadline_in(time_limit),
+            limit: time_limit,
         }
     }
 
-    /// Seconds left before the deadline; at least 0.1, so HiGHS always returns what its
-    /// start gives.
+    /// Seconds left before the deadline, less what HiGHS may run past its own limit (see
+    /// [`overrun_allowance`]); at least 0.1, so HiGHS always returns what its start gives.
     fn seconds_left(&self) -> f64 {
-        self.deadline
+        let left = self
+            .deadline
             .saturating_duration_since(Instant::now())
-            .as_secs_f64()
-            .max(0.1)
+            .as_secs_f64();
+        (left - overrun_allowance(self.limit)).max(0.1)
     }
+}
+
+/// How long before a solve's deadline HiGHS is told to stop: it checks its limit between
+/// steps of its search, and a step of a MIP over 30 000 rows can take seconds. On the rabbit
+/// with 20 000 poses the ILP ran 0.5 to 2.3 s past its 90 s (the stage 0.5 to 2.3 s past
+/// `--cover-time-limit 150`); told to stop 4 % of the limit early (at most 5 s), it ran 0.65 s
+/// past that and the stage ended at 147.1 s.
+fn overrun_allowance(limit: f64) -> f64 {
+    (0.04 * limit).min(5.0)
 }
 
 /// `seconds` from now (a day at most: HiGHS's limits are finite and an `Instant` cannot
@@ -252,4 +266,19 @@ fn partial_cover_of_rows(
         cols
     });
     solve(pb.optimise(Sense::Minimise), poses, &how, warm.as_deref())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn highs_is_told_to_stop_before_the_deadline() {
+        // 4 % early for a 100 s limit, 5 s at most for long ones, never below 0.1 s.
+        let left = Solve::lp(100.0).seconds_left();
+        assert!(left <= 96.0 && left > 95.9, "{left}");
+        let left = Solve::ilp(&[], 1000.0).seconds_left();
+        assert!(left <= 995.0 && left > 994.9, "{left}");
+        assert_eq!(Solve::lp(0.05).seconds_left(), 0.1);
+    }
 }
