@@ -116,7 +116,7 @@ pub fn run(args: &PlanArgs) -> Result<()> {
         );
     }
     let lp = match c.working_set {
-        Some(w) if !w.lp_converged => format!("{:.2} (Farley's, pricing unfinished)", c.lp_bound),
+        Some(w) if !w.lp_converged => format!("{:.2} (from repaired duals, pricing unfinished)", c.lp_bound),
         _ => format!("{:.2}", c.lp_bound),
     };
     println!(

@@ -55,6 +55,30 @@ pub fn face_prices(
 ) -> Option<FacePrices> {
     let seen = matrix.union_all();
     let faces: Vec<usize> = inspectable.ones().filter(|&f| seen.get(f)).collect();
+    prices_of_rows(matrix, faces, required, time_limit)
+}
+
+/// [`face_prices`] for a pool's subset `matrix` (sifting, see [`super::sifting`]), with a row
+/// for each of the pool's coverable faces `pool_faces` — those no pose of `matrix` sees too,
+/// as rows that cannot be covered. Their prices are what a pose of the pool seeing them is
+/// worth: left out, they would price at 0, and a pose that sees only such faces would never
+/// join, however much it lowers the pool's LP.
+pub fn face_prices_in_pool(
+    matrix: &VisibilityMatrix,
+    pool_faces: &BitSet,
+    required: usize,
+    time_limit: f64,
+) -> Option<FacePrices> {
+    prices_of_rows(matrix, pool_faces.ones().collect(), required, time_limit)
+}
+
+/// The LP over one row per face of `faces` (merged where the poses see them alike).
+fn prices_of_rows(
+    matrix: &VisibilityMatrix,
+    faces: Vec<usize>,
+    required: usize,
+    time_limit: f64,
+) -> Option<FacePrices> {
     let required = required.min(faces.len());
     if required == 0 {
         return None;

@@ -3,11 +3,12 @@
 //! priced with the faces' dual prices ([`super::face_prices`]); poses of negative reduced cost
 //! join the working set and the LP is solved again, until none is left. The last LP is then
 //! the LP optimum of the whole pool (its duals are feasible for every pose). Before that,
-//! each round still gives a bound (Farley's): with `ρ` the highest price of any pose, the
-//! duals divided by `ρ` are feasible for every pose (the constraints on the faces' `y_r` are
-//! homogeneous, those on the poses' `x_j` read `price ≤ 1`), so `LP / ρ` bounds every cover of
-//! the pool. The ILP is solved over the final working set, where merged rows (faces the
-//! working set's poses see alike) keep it small.
+//! each round still gives a bound ([`repaired_bound`]): any face prices `p ≥ 0` under which
+//! no pose of the pool costs more than 1 bound every cover of the pool by the sum of the
+//! `required` cheapest faces' prices, and the working set's prices are made so by dividing
+//! each face's by the highest price of any pose that sees it. The ILP is solved over the
+//! final working set, where merged rows (faces the working set's poses see alike) keep it
+//! small.
 //!
 //! Without this, the 69 000-face rabbit with 20 000 poses took 327 s against a 150 s limit in
 //! greedy's per-pose row lists (GBs of indices) and an ILP HiGHS could not set up, and gave no
@@ -17,7 +18,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use super::face_prices::face_prices;
+use super::face_prices::face_prices_in_pool;
 use super::{gap, required_faces, solve_directly, CoverOptions, CoverSolution, CoverStatus};
 use crate::bitset::BitSet;
 use crate::visibility::VisibilityMatrix;
@@ -119,19 +120,20 @@ fn sift(
         rounds += 1;
         working.sort_unstable();
         let sub = matrix.restricted_to(&working);
-        let Some(prices) = face_prices(&sub, inspectable, required, sifting_left()) else {
+        let Some(prices) = face_prices_in_pool(&sub, &wanted, required, sifting_left()) else {
             break;
         };
-        let priced: Vec<(f64, usize)> = (0..n)
+        let pose_price: Vec<f64> = (0..n)
             .into_par_iter()
-            .filter(|&j| !in_set[j])
-            .map(|j| (prices.reduced_cost(matrix.column(j)), j))
+            .map(|j| prices.of_column(matrix.column(j)))
             .collect();
-        // Farley's bound: the highest price of any pose (the working set's are at most 1).
-        let rho = priced.iter().map(|&(d, _)| 1.0 - d).fold(1.0f64, f64::max);
-        let bound = prices.lp_value / rho;
+        let bound = repaired_bound(matrix, &wanted, required, &prices.price, &pose_price);
         lp_bound = Some(lp_bound.map_or(bound, |b: f64| b.max(bound)));
-        let mut negative: Vec<(f64, usize)> = priced.into_iter().filter(|&(d, _)| d < -1e-9).collect();
+        let mut negative: Vec<(f64, usize)> = (0..n)
+            .filter(|&j| !in_set[j])
+            .map(|j| (1.0 - pose_price[j], j))
+            .filter(|&(d, _)| d < -1e-9)
+            .collect();
         if negative.is_empty() {
             converged = true;
             break;
@@ -191,9 +193,77 @@ fn sift(
     }
 }
 
+/// A lower bound on every partial cover by the poses of `matrix` that sees `required` of the
+/// `wanted` faces, from face prices `price` (≥ 0) of which each pose's sum is `pose_price`.
+///
+/// The LP's dual, with `p_f` on each face's row `Σ_{j sees f} x_j ≥ y_f`, `π` on the target
+/// `Σ y_f ≥ required` and `s_f` on `y_f ≤ 1`, reads: maximise `required·π − Σ s_f` with
+/// `Σ_{f seen by j} p_f ≤ 1` for every pose and `s_f ≥ π − p_f`. For fixed `p` the best `π`
+/// is the `required`-th smallest price, and the objective is then the sum of the `required`
+/// smallest prices. Prices become feasible by dividing each face's by the highest pose price
+/// above 1 among the poses that see it: every pose's sum then drops to at most 1. Only the
+/// faces of over-priced poses are scaled, so this is never below dividing all prices by the
+/// highest pose price (Farley's bound). The bounds `x_j ≤ 1` give a second dual: the prices
+/// as they are, less `P_j − 1` for each pose priced at `P_j > 1`; it is the LP optimum when
+/// the only such poses are the working set's at `x_j = 1` (sifting has converged). The
+/// larger of the two is returned.
+fn repaired_bound(
+    matrix: &VisibilityMatrix,
+    wanted: &BitSet,
+    required: usize,
+    price: &[f64],
+    pose_price: &[f64],
+) -> f64 {
+    let over: Vec<usize> = (0..matrix.pose_count())
+        .filter(|&j| pose_price[j] > 1.0)
+        .collect();
+    // Per face, the highest price above 1 of a pose that sees it (max is exact in any order,
+    // so the split over threads changes nothing).
+    let worst = over
+        .par_chunks(over.len().div_ceil(8).max(1))
+        .map(|chunk| {
+            let mut worst = vec![1.0f64; matrix.face_count()];
+            for &j in chunk {
+                for f in matrix.column(j).ones() {
+                    worst[f] = worst[f].max(pose_price[j]);
+                }
+            }
+            worst
+        })
+        .reduce(
+            || vec![1.0f64; matrix.face_count()],
+            |mut a, b| {
+                for (x, y) in a.iter_mut().zip(b) {
+                    *x = x.max(y);
+                }
+                a
+            },
+        );
+    let scaled = cheapest_sum(
+        wanted.ones().map(|f| price[f].max(0.0) / worst[f]).collect(),
+        required,
+    );
+    let excess: f64 = over.iter().map(|&j| pose_price[j] - 1.0).sum();
+    let penalised = cheapest_sum(wanted.ones().map(|f| price[f].max(0.0)).collect(), required) - excess;
+    scaled.max(penalised)
+}
+
+/// The sum of the `k` smallest of `values`, added smallest first (so the same values in any
+/// order give the same sum).
+fn cheapest_sum(mut values: Vec<f64>, k: usize) -> f64 {
+    let k = k.min(values.len());
+    if k == 0 {
+        return 0.0;
+    }
+    values.select_nth_unstable_by(k - 1, f64::total_cmp);
+    let cheapest = &mut values[..k];
+    cheapest.sort_unstable_by(f64::total_cmp);
+    cheapest.iter().sum()
+}
+
 /// What sifting did: the working set's size, the LP rounds, and whether the last LP priced
 /// every pose of the pool at no more than 1 (then the bound is the pool's LP optimum; else it
-/// is Farley's bound from the best round).
+/// is the best round's [`repaired_bound`]).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct WorkingSet {
     pub poses: usize,
@@ -205,7 +275,7 @@ pub struct WorkingSet {
 mod tests {
     use super::*;
     use crate::cover::greedy::greedy_weighted;
-    use crate::cover::{reduce, rows_of};
+    use crate::cover::{face_prices, reduce, rows_of};
     use rand::{Rng, SeedableRng};
 
     fn random_pool(seed: u64, faces: usize, poses: usize) -> VisibilityMatrix {
@@ -238,35 +308,56 @@ mod tests {
     }
 
     #[test]
-    fn farleys_bound_never_exceeds_the_whole_pools_lp() {
-        // Any working set that reaches the target: its LP value over the highest price of any
-        // pose is at most the LP optimum of the whole pool.
+    fn repaired_bound_lies_between_farleys_and_the_whole_pools_lp() {
+        // Any working set that reaches the target: its repaired prices bound the whole pool's
+        // LP optimum from below, and never less than its LP value over the highest price of
+        // any pose (Farley's bound); with the whole pool as working set it is that optimum.
+        let mut over_priced = 0;
         for seed in 0..6 {
             let m = random_pool(seed + 20, 600, 300);
             let all = BitSet::from_fn(600, |_| true);
-            let coverable = m.union_all().count();
-            let required = required_faces(0.9, 600, coverable);
+            let wanted = m.union_all();
+            let required = required_faces(0.9, 600, wanted.count());
             let greedy = greedy_columns(&m, &all, required);
             let mut working: Vec<usize> = greedy.clone();
             working.extend((0..40).map(|k| (k * 7 + seed as usize) % 300));
             working.sort_unstable();
             working.dedup();
-            let prices = face_prices(&m.restricted_to(&working), &all, required, 30.0).unwrap();
-            let rho = (0..m.pose_count())
-                .map(|j| prices.of_column(m.column(j)))
-                .fold(1.0f64, f64::max);
+            let bound_of = |working: &[usize]| {
+                let prices = face_prices_in_pool(&m.restricted_to(working), &wanted, required, 30.0).unwrap();
+                let pose_price: Vec<f64> = (0..m.pose_count())
+                    .map(|j| prices.of_column(m.column(j)))
+                    .collect();
+                let rho = pose_price.iter().copied().fold(1.0f64, f64::max);
+                let repaired = repaired_bound(&m, &wanted, required, &prices.price, &pose_price);
+                (prices.lp_value, rho, repaired)
+            };
             let whole = face_prices(&m, &all, required, 30.0).unwrap();
+            let (lp, rho, repaired) = bound_of(&working);
+            over_priced += usize::from(rho > 1.0 + 1e-6);
             assert!(
-                prices.lp_value / rho <= whole.lp_value + 1e-7,
-                "seed {seed}: {} / {rho} > {}",
-                prices.lp_value,
+                repaired <= whole.lp_value + 1e-7,
+                "seed {seed}: {repaired} > the whole pool's {}",
                 whole.lp_value
             );
             assert!(
-                prices.lp_value >= whole.lp_value - 1e-7,
-                "a restriction costs no less"
+                repaired >= lp / rho - 1e-9,
+                "seed {seed}: {repaired} below Farley's {}",
+                lp / rho
+            );
+            assert!(lp >= whole.lp_value - 1e-7, "a restriction costs no less");
+            let everyone: Vec<usize> = (0..m.pose_count()).collect();
+            let (_, _, at_whole) = bound_of(&everyone);
+            assert!(
+                (at_whole - whole.lp_value).abs() < 1e-6,
+                "seed {seed}: {at_whole} vs {}",
+                whole.lp_value
             );
         }
+        assert!(
+            over_priced >= 3,
+            "working sets short of the LP optimum: {over_priced} of 6"
+        );
     }
 
     #[test]
