@@ -15,6 +15,7 @@ use parry3d::shape::SharedShape;
 
 use crate::geometry::Pose;
 use crate::mesh::MeshError;
+use crate::mesh_distance::MeshDistance;
 use crate::shape::{Shape, ShapeMesh};
 
 /// Converts a pose to parry's (f32) type.
@@ -96,6 +97,9 @@ pub struct CollisionModel {
     /// Per triangle-mesh body (the part), its hull's points, for lower bounds on its
     /// distances ([`CollisionModel::hull_lower_bound`]).
     hulls: Vec<Option<MeshHull>>,
+    /// Per triangle-mesh body, a box hierarchy over its triangles for distances to convex
+    /// bodies ([`MeshDistance`]).
+    mesh_searches: Vec<Option<MeshDistance>>,
 }
 
 /// The extreme points of a triangle-mesh body (its convex hull's vertices, in the body's
@@ -225,8 +229,13 @@ impl CollisionModel {
             .iter()
             .map(|b| b.shape.as_trimesh().map(MeshHull::of))
             .collect();
+        let mesh_searches = bodies
+            .iter()
+            .map(|b| b.shape.as_trimesh().map(MeshDistance::of))
+            .collect();
         CollisionModel {
             hulls,
+            mesh_searches,
             bodies,
             allowed_groups: HashSet::new(),
             allowed_bodies: HashSet::new(),
@@ -331,6 +340,14 @@ impl CollisionModel {
                     continue;
                 }
             }
+            // The mesh's certified bound settles the pair as the pose check does
+            // (`certainly_apart`): beyond the clearance, free for the step it allows.
+            if let Some(d) = self.mesh_lower_bound(&pa, a, &pb, b) {
+                if d > c + APART_SLACK {
+                    best = best.min(step(d));
+                    continue;
+                }
+            }
             let d = parry3d::query::distance(&pa, &*self.bodies[a].shape.0, &pb, &*self.bodies[b].shape.0);
             match d {
                 // Near the clearance the verdict is the pose check's own (GJK distances and
@@ -370,10 +387,12 @@ impl CollisionModel {
 
     /// True only when bodies `a` and `b` are certainly farther apart than the clearance by
     /// more than [`APART_SLACK`]: their bounding spheres are, or the supports of a
-    /// triangle-mesh body's hull say so. Such a pair is one `pair_collides` calls free, so
-    /// skipping it changes no verdict; on a 69 000-face part it replaces a search of the
-    /// part's triangles by a few hundred dot products (refinement on the rabbit: 1.8 of
-    /// 5.7 ms per evaluation went to that search).
+    /// triangle-mesh body's hull say so, or (nearer) the certified bound of its triangles'
+    /// hierarchy ([`MeshDistance`]). Such a pair is one `pair_collides` calls free — but for
+    /// parry's GJK answering 0 for a body millimetres from a flat face (see `mesh_distance`),
+    /// which this corrects; on a 69 000-face part it replaces a search of the part's
+    /// triangles by a few hundred dot products (refinement on the rabbit: 1.8 of 5.7 ms per
+    /// evaluation went to that search).
     fn certainly_apart(
         &self,
         poses: &[Pose],
@@ -385,6 +404,9 @@ impl CollisionModel {
         sphere_gap(&spheres[a], &spheres[b]) > beyond
             || self
                 .hull_lower_bound(poses, spheres, a, b)
+                .is_some_and(|d| d > beyond)
+            || self
+                .mesh_lower_bound(&to_parry(&poses[a]), a, &to_parry(&poses[b]), b)
                 .is_some_and(|d| d > beyond)
     }
 
@@ -442,6 +464,18 @@ impl CollisionModel {
         }
         // Less a micrometre: f32 shapes and poses within a few metres round by ~1e-7 m.
         best.is_finite().then_some(best - 1e-6)
+    }
+
+    /// A certified lower bound on the distance between the part's mesh and a convex body
+    /// (bodies `a` and `b` at `pa` and `pb`, one of each), from the mesh's hierarchy
+    /// ([`MeshDistance`]); `None` for other pairs.
+    fn mesh_lower_bound(&self, pa: &PPose, a: usize, pb: &PPose, b: usize) -> Option<f64> {
+        let (sa, sb) = (&*self.bodies[a].shape.0, &*self.bodies[b].shape.0);
+        match (&self.mesh_searches[a], &self.mesh_searches[b]) {
+            (Some(search), None) => search.lower_bound(sa.as_trimesh()?, pa, sb, pb),
+            (None, Some(search)) => search.lower_bound(sb.as_trimesh()?, pb, sa, pa),
+            _ => None,
+        }
     }
 
     /// Are bodies `a` and `b` at these poses closer than the clearance? The one verdict of

@@ -52,6 +52,7 @@ pub mod visibility;
 
 pub mod collision;
 pub mod kinematics;
+mod mesh_distance;
 
 pub mod cell;
 

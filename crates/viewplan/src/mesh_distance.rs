@@ -1,0 +1,357 @@
+//! A certified lower bound on the distance between a triangle mesh (the part) and a convex
+//! body (a stage link, the sensor housing): a best-first search of a box hierarchy over the
+//! mesh's triangles, each box and each triangle bounded from below by Gilbert's iteration
+//! against the body's own support map (every step certifies `distance ≥ u·w`).
+//!
+//! Not parry's composite-shape distance, for two reasons measured on the part meshes:
+//! - it bounds each node by the gap between the node's box and the body's *bounding box* in
+//!   the mesh's frame; a link turned obliquely to the part has a box far larger than itself,
+//!   so near the part hardly a node is pruned and GJK runs on thousands of triangles (70 % of
+//!   a rabbit plan's time went to the move check's distances);
+//! - its GJK answers 0 for a cuboid or cylinder a few millimetres below the gear's flat
+//!   bottom (the closest points it reports with it lie 4 mm apart, and its own intersection
+//!   test says the pair is apart), which stalls the move check at its smallest step.
+
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+use nalgebra::Vector3;
+use parry3d::math::{Pose as PPose, Vector as PVec};
+use parry3d::shape::{Shape, TriMesh};
+
+/// Triangles per leaf.
+const LEAF: usize = 8;
+
+/// Gilbert steps per box.
+const NODE_STEPS: usize = 10;
+
+/// Gilbert steps per triangle.
+const TRIANGLE_STEPS: usize = 24;
+
+#[derive(Clone, Copy, Debug)]
+struct Node {
+    centre: Vector3<f64>,
+    half: Vector3<f64>,
+    /// `order[start..end]` are this node's triangles.
+    start: u32,
+    end: u32,
+    /// Index of the second child (the first follows this node); 0 for a leaf.
+    second: u32,
+}
+
+/// A box hierarchy over one mesh's triangles, for [`MeshDistance::lower_bound`].
+#[derive(Clone, Debug)]
+pub(crate) struct MeshDistance {
+    nodes: Vec<Node>,
+    /// Triangle indices, in leaf order.
+    order: Vec<u32>,
+}
+
+impl MeshDistance {
+    /// The hierarchy of `mesh`: triangles split at the median of their centroids along the
+    /// box's longest side.
+    pub(crate) fn of(mesh: &TriMesh) -> Self {
+        let corners: Vec<[Vector3<f64>; 3]> = (0..mesh.num_triangles() as u32)
+            .map(|i| {
+                let t = mesh.triangle(i);
+                [t.a, t.b, t.c].map(|v| Vector3::new(v.x as f64, v.y as f64, v.z as f64))
+            })
+            .collect();
+        let mut order: Vec<u32> = (0..corners.len() as u32).collect();
+        let mut nodes = Vec::with_capacity(2 * corners.len().div_ceil(LEAF) + 1);
+        if !corners.is_empty() {
+            build(&corners, &mut order, 0, &mut nodes);
+        }
+        MeshDistance { nodes, order }
+    }
+
+    /// A lower bound on the distance between `mesh` (the one given to [`of`](Self::of)) at
+    /// `mesh_pose` and the convex `body` at `body_pose` (mostly within a tenth of it, see the
+    /// tests). `None` when `body` has no support map.
+    pub(crate) fn lower_bound(
+        &self,
+        mesh: &TriMesh,
+        mesh_pose: &PPose,
+        body: &dyn Shape,
+        body_pose: &PPose,
+    ) -> Option<f64> {
+        let map = body.as_support_map()?;
+        let pos12 = mesh_pose.inv_mul(body_pose);
+        let support = |d: &Vector3<f64>| -> Vector3<f64> {
+            // parry's support in the transformed frame (`Pose * Vector` would only turn it).
+            let p = map.support_point(&pos12, PVec::new(d.x as f32, d.y as f32, d.z as f32));
+            Vector3::new(p.x as f64, p.y as f64, p.z as f64)
+        };
+        let t = pos12.translation;
+        let inside = Vector3::new(t.x as f64, t.y as f64, t.z as f64);
+        let box_bound = |node: &Node| {
+            let box_support =
+                |d: &Vector3<f64>| node.centre + node.half.zip_map(d, |h, d| if d >= 0.0 { h } else { -h });
+            gilbert_bound(&inside, &node.centre, &support, &box_support, NODE_STEPS)
+        };
+        let mut best = f64::INFINITY;
+        let mut queue = BinaryHeap::new();
+        if let Some(root) = self.nodes.first() {
+            queue.push(Visit(box_bound(root), 0));
+        }
+        while let Some(Visit(lower, i)) = queue.pop() {
+            if lower >= best {
+                break;
+            }
+            let node = &self.nodes[i];
+            if node.second == 0 {
+                for &k in &self.order[node.start as usize..node.end as usize] {
+                    let tri = mesh.triangle(k);
+                    let corners =
+                        [tri.a, tri.b, tri.c].map(|v| Vector3::new(v.x as f64, v.y as f64, v.z as f64));
+                    let centroid = (corners[0] + corners[1] + corners[2]) / 3.0;
+                    let triangle_support = |d: &Vector3<f64>| {
+                        *corners
+                            .iter()
+                            .max_by(|a, b| a.dot(d).total_cmp(&b.dot(d)))
+                            .expect("three corners")
+                    };
+                    let bound =
+                        gilbert_bound(&inside, &centroid, &support, &triangle_support, TRIANGLE_STEPS);
+                    best = best.min(bound);
+                }
+                continue;
+            }
+            for child in [i + 1, node.second as usize] {
+                let lower = box_bound(&self.nodes[child]);
+                if lower < best {
+                    queue.push(Visit(lower, child));
+                }
+            }
+        }
+        best.is_finite().then_some(best)
+    }
+}
+
+/// A node to visit and the lower bound of its distance, smallest bound first.
+struct Visit(f64, usize);
+
+impl PartialEq for Visit {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+impl Eq for Visit {}
+impl PartialOrd for Visit {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Visit {
+    fn cmp(&self, other: &Self) -> Ordering {
+        // Reversed: the heap pops its greatest, and the nearest node must come first.
+        other.0.total_cmp(&self.0).then(other.1.cmp(&self.1))
+    }
+}
+
+/// Builds the subtree over `order[start..end]` and returns nothing; children follow their
+/// parent (the first at once, the second at `second`).
+fn build(corners: &[[Vector3<f64>; 3]], order: &mut [u32], start: usize, nodes: &mut Vec<Node>) {
+    let end = start + order.len();
+    let (mut lo, mut hi) = (Vector3::repeat(f64::MAX), Vector3::repeat(f64::MIN));
+    for &k in order.iter() {
+        for c in &corners[k as usize] {
+            lo = lo.inf(c);
+            hi = hi.sup(c);
+        }
+    }
+    let me = nodes.len();
+    nodes.push(Node {
+        centre: (lo + hi) * 0.5,
+        half: (hi - lo) * 0.5,
+        start: start as u32,
+        end: end as u32,
+        second: 0,
+    });
+    if order.len() <= LEAF {
+        return;
+    }
+    let axis = (hi - lo).imax();
+    let centroid = |k: u32| corners[k as usize].iter().map(|c| c[axis]).sum::<f64>();
+    let mid = order.len() / 2;
+    order.select_nth_unstable_by(mid, |a, b| centroid(*a).total_cmp(&centroid(*b)).then(a.cmp(b)));
+    let (first, second) = order.split_at_mut(mid);
+    build(corners, first, start, nodes);
+    nodes[me].second = nodes.len() as u32;
+    build(corners, second, start + mid, nodes);
+}
+
+/// A lower bound on the distance between two convex sets given by their support functions
+/// (`support_a(d)`: the point of A farthest along `d`) and a point inside each: Gilbert's
+/// iteration on the Minkowski difference `A − B`, each step certifying `distance ≥ u·w` for
+/// the support `w` of the difference against `u`, so the bound holds however early it stops.
+/// Less a micrometre for the f32 support points of parry's shapes; at least 0.
+fn gilbert_bound(
+    inside_a: &Vector3<f64>,
+    inside_b: &Vector3<f64>,
+    support_a: &impl Fn(&Vector3<f64>) -> Vector3<f64>,
+    support_b: &impl Fn(&Vector3<f64>) -> Vector3<f64>,
+    steps: usize,
+) -> f64 {
+    // The difference's point farthest along −u: A's farthest along −u less B's along u.
+    let lowest = |u: &Vector3<f64>| support_a(&-u) - support_b(u);
+    let start = inside_a - inside_b;
+    let mut x = lowest(&start.try_normalize(1e-15).unwrap_or_else(Vector3::x));
+    let mut best = 0.0f64;
+    for _ in 0..steps {
+        let norm = x.norm();
+        if norm <= 0.0 {
+            break;
+        }
+        let u = x / norm;
+        let w = lowest(&u);
+        let certified = u.dot(&w);
+        best = best.max(certified);
+        if norm - certified <= 1e-9 {
+            break;
+        }
+        let step = x - w;
+        let gamma = (x.dot(&step) / step.norm_squared()).clamp(0.0, 1.0);
+        x -= step * gamma;
+    }
+    (best - 1e-6).max(0.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use parry3d::shape::Ball;
+    use rand::{Rng, SeedableRng};
+
+    fn gear_mesh() -> TriMesh {
+        let s = crate::test_support::example_surface("gear");
+        let vertices = s
+            .vertices
+            .iter()
+            .map(|p| PVec::new(p.x as f32, p.y as f32, p.z as f32))
+            .collect();
+        TriMesh::new(vertices, s.triangles.clone()).expect("the gear is a mesh")
+    }
+
+    /// The point of triangle `t` nearest `p` (Ericson, Real-Time Collision Detection, 5.1.5).
+    fn nearest_on_triangle(p: &Vector3<f64>, t: &[Vector3<f64>; 3]) -> Vector3<f64> {
+        let (a, b, c) = (t[0], t[1], t[2]);
+        let (ab, ac, ap) = (b - a, c - a, p - a);
+        let (d1, d2) = (ab.dot(&ap), ac.dot(&ap));
+        if d1 <= 0.0 && d2 <= 0.0 {
+            return a;
+        }
+        let bp = p - b;
+        let (d3, d4) = (ab.dot(&bp), ac.dot(&bp));
+        if d3 >= 0.0 && d4 <= d3 {
+            return b;
+        }
+        let vc = d1 * d4 - d3 * d2;
+        if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+            return a + ab * (d1 / (d1 - d3));
+        }
+        let cp = p - c;
+        let (d5, d6) = (ab.dot(&cp), ac.dot(&cp));
+        if d6 >= 0.0 && d5 <= d6 {
+            return c;
+        }
+        let vb = d5 * d2 - d1 * d6;
+        if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+            return a + ac * (d2 / (d2 - d6));
+        }
+        let va = d3 * d6 - d5 * d4;
+        if va <= 0.0 && d4 - d3 >= 0.0 && d5 - d6 >= 0.0 {
+            return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+        }
+        let denom = 1.0 / (va + vb + vc);
+        a + ab * (vb * denom) + ac * (vc * denom)
+    }
+
+    /// Balls placed across the gear, touching it, just clear of it and centimetres off: the
+    /// bound never exceeds the exact distance (ball centre to the nearest triangle, less the
+    /// radius) and, nine times in ten, comes within a tenth of it (Gilbert's iteration closes
+    /// in slowly on an edge or a face: the bound errs low, which costs the move check shorter
+    /// steps or parry's query).
+    #[test]
+    fn bounds_hold_and_come_close_on_balls_around_the_gear() {
+        let mesh = gear_mesh();
+        let search = MeshDistance::of(&mesh);
+        let triangles: Vec<[Vector3<f64>; 3]> = (0..mesh.num_triangles() as u32)
+            .map(|k| {
+                let t = mesh.triangle(k);
+                [t.a, t.b, t.c].map(|v| Vector3::new(v.x as f64, v.y as f64, v.z as f64))
+            })
+            .collect();
+        let aabb = mesh.local_aabb();
+        let (lo, hi) = (aabb.mins, aabb.maxs);
+        let mesh_pose = PPose::from_parts(
+            PVec::new(0.1, -0.2, 0.05),
+            parry3d::math::Rot3::from_scaled_axis(PVec::new(0.3, -0.2, 0.9)),
+        );
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let (mut near, mut apart, mut clear, mut close) = (0, 0, 0, 0);
+        for trial in 0..400 {
+            let r = rng.random_range(0.001..0.01f32);
+            let centre = PVec::new(
+                rng.random_range(lo.x - 0.02..hi.x + 0.02),
+                rng.random_range(lo.y - 0.02..hi.y + 0.02),
+                rng.random_range(lo.z - 0.02..hi.z + 0.02),
+            );
+            let body_pose = mesh_pose * PPose::from_translation(centre);
+            // The centre as the search sees it, in the mesh's frame.
+            let c = mesh_pose.inv_mul(&body_pose).translation;
+            let c = Vector3::new(c.x as f64, c.y as f64, c.z as f64);
+            let exact = triangles
+                .iter()
+                .map(|t| (nearest_on_triangle(&c, t) - c).norm())
+                .fold(f64::INFINITY, f64::min)
+                - r as f64;
+            let bound = search
+                .lower_bound(&mesh, &mesh_pose, &Ball::new(r), &body_pose)
+                .unwrap();
+            assert!(bound <= exact.max(0.0) + 1e-7, "trial {trial}: {bound} > {exact}");
+            if exact > 0.0 {
+                clear += 1;
+                close += usize::from(bound >= 0.9 * exact - 2e-5);
+            }
+            if exact.abs() < 0.003 {
+                near += 1;
+            } else {
+                apart += 1;
+            }
+        }
+        assert!(near > 20 && apart > 100, "{near} near, {apart} apart");
+        assert!(close * 10 >= clear * 9, "{close} of {clear} within a tenth");
+    }
+
+    #[test]
+    fn box_bounds_never_exceed_the_distance_to_the_box() {
+        // A box against a ball (support: centre + r·d/|d|): the exact distance is known.
+        let (centre, half) = (Vector3::zeros(), Vector3::new(1.0, 2.0, 0.5));
+        let box_support = |d: &Vector3<f64>| half.zip_map(d, |h, d| if d >= 0.0 { h } else { -h });
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        let (mut within_a_tenth, mut apart) = (0, 0);
+        for _ in 0..500 {
+            let c = Vector3::new(
+                rng.random_range(-5.0..5.0),
+                rng.random_range(-5.0..5.0),
+                rng.random_range(-5.0..5.0),
+            );
+            let r = rng.random_range(0.1..1.0);
+            let support = |d: &Vector3<f64>| c + d.normalize() * r;
+            let nearest = c.zip_map(&half, |x, h| x.clamp(-h, h));
+            let exact = ((c - nearest).norm() - r).max(0.0);
+            let bound = gilbert_bound(&c, &centre, &support, &box_support, NODE_STEPS);
+            assert!(bound <= exact + 1e-12, "{bound} > {exact}");
+            if exact > 0.0 {
+                apart += 1;
+                within_a_tenth += usize::from(bound >= 0.9 * exact - 1e-6);
+            }
+        }
+        // A bound, and a useful one: most come within a tenth of the distance.
+        assert!(
+            within_a_tenth * 10 >= apart * 9,
+            "{within_a_tenth} of {apart} within 10 %"
+        );
+    }
+}
