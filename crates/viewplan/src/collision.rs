@@ -15,7 +15,7 @@ use parry3d::shape::SharedShape;
 
 use crate::geometry::Pose;
 use crate::mesh::MeshError;
-use crate::mesh_distance::MeshDistance;
+use crate::mesh_distance::{gilbert_bound, MeshDistance};
 use crate::shape::{Shape, ShapeMesh};
 
 /// Converts a pose to parry's (f32) type.
@@ -417,7 +417,8 @@ impl CollisionModel {
     /// Minkowski difference `A − B` nearest the origin; at each step the support `w` of
     /// `A − B` against `x` certifies `distance ≥ x·w / |x|` (no point of `A − B` lies below
     /// that plane). The bound is the best certificate met, valid however early the
-    /// iteration stops. `None` when neither body is a mesh or the other has no support map.
+    /// iteration stops (`mesh_distance::gilbert_bound`; at least 0). `None` when neither body
+    /// is a mesh or the other has no support map.
     fn hull_lower_bound(
         &self,
         poses: &[Pose],
@@ -428,42 +429,29 @@ impl CollisionModel {
         if self.hulls[a].is_none() && self.hulls[b].is_none() {
             return None;
         }
-        let support = |k: usize, d: &nalgebra::Vector3<f64>| -> Option<nalgebra::Vector3<f64>> {
-            match &self.hulls[k] {
-                Some(h) => Some(h.support(&poses[k], d)),
-                None => {
-                    let map = self.bodies[k].shape.as_support_map()?;
-                    let p = map.support_point(
-                        &to_parry(&poses[k]),
-                        PVec::new(d.x as f32, d.y as f32, d.z as f32),
-                    );
-                    Some(to_f64(&p))
-                }
+        // Both bodies need a support map: a mesh's hull points, or parry's for a convex shape.
+        let has_support =
+            |k: usize| self.hulls[k].is_some() || self.bodies[k].shape.as_support_map().is_some();
+        if !(has_support(a) && has_support(b)) {
+            return None;
+        }
+        let support = |k: usize, d: &nalgebra::Vector3<f64>| -> nalgebra::Vector3<f64> {
+            match (&self.hulls[k], self.bodies[k].shape.as_support_map()) {
+                (Some(h), _) => h.support(&poses[k], d),
+                (None, Some(map)) => to_f64(&map.support_point(
+                    &to_parry(&poses[k]),
+                    PVec::new(d.x as f32, d.y as f32, d.z as f32),
+                )),
+                (None, None) => unreachable!("checked above"),
             }
         };
-        // The support of A − B towards −u: A's point farthest along −u less B's along u.
-        let lowest = |u: &nalgebra::Vector3<f64>| Some(support(a, &-u)? - support(b, u)?);
-        let start = spheres[a].0 - spheres[b].0;
-        let mut x = lowest(&start.try_normalize(1e-15).unwrap_or_else(nalgebra::Vector3::x))?;
-        let mut best = f64::NEG_INFINITY;
-        for _ in 0..GILBERT_STEPS {
-            let norm = x.norm();
-            if norm <= 0.0 {
-                break;
-            }
-            let u = x / norm;
-            let w = lowest(&u)?;
-            let certified = u.dot(&w);
-            best = best.max(certified);
-            if norm - certified <= 1e-9 {
-                break;
-            }
-            let step = x - w;
-            let gamma = (x.dot(&step) / step.norm_squared()).clamp(0.0, 1.0);
-            x -= step * gamma;
-        }
-        // Less a micrometre: f32 shapes and poses within a few metres round by ~1e-7 m.
-        best.is_finite().then_some(best - 1e-6)
+        Some(gilbert_bound(
+            &spheres[a].0.coords,
+            &spheres[b].0.coords,
+            &|d| support(a, d),
+            &|d| support(b, d),
+            GILBERT_STEPS,
+        ))
     }
 
     /// A certified lower bound on the distance between the part's mesh and a convex body

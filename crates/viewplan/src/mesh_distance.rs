@@ -186,7 +186,7 @@ fn build(corners: &[[Vector3<f64>; 3]], order: &mut [u32], start: usize, nodes: 
 /// iteration on the Minkowski difference `A − B`, each step certifying `distance ≥ u·w` for
 /// the support `w` of the difference against `u`, so the bound holds however early it stops.
 /// Less a micrometre for the f32 support points of parry's shapes; at least 0.
-fn gilbert_bound(
+pub(crate) fn gilbert_bound(
     inside_a: &Vector3<f64>,
     inside_b: &Vector3<f64>,
     support_a: &impl Fn(&Vector3<f64>) -> Vector3<f64>,
@@ -220,6 +220,8 @@ fn gilbert_bound(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::alignment::model_samples::closest_on_triangle;
+    use nalgebra::Point3;
     use parry3d::shape::Ball;
     use rand::{Rng, SeedableRng};
 
@@ -231,40 +233,6 @@ mod tests {
             .map(|p| PVec::new(p.x as f32, p.y as f32, p.z as f32))
             .collect();
         TriMesh::new(vertices, s.triangles.clone()).expect("the gear is a mesh")
-    }
-
-    /// The point of triangle `t` nearest `p` (Ericson, Real-Time Collision Detection, 5.1.5).
-    fn nearest_on_triangle(p: &Vector3<f64>, t: &[Vector3<f64>; 3]) -> Vector3<f64> {
-        let (a, b, c) = (t[0], t[1], t[2]);
-        let (ab, ac, ap) = (b - a, c - a, p - a);
-        let (d1, d2) = (ab.dot(&ap), ac.dot(&ap));
-        if d1 <= 0.0 && d2 <= 0.0 {
-            return a;
-        }
-        let bp = p - b;
-        let (d3, d4) = (ab.dot(&bp), ac.dot(&bp));
-        if d3 >= 0.0 && d4 <= d3 {
-            return b;
-        }
-        let vc = d1 * d4 - d3 * d2;
-        if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
-            return a + ab * (d1 / (d1 - d3));
-        }
-        let cp = p - c;
-        let (d5, d6) = (ab.dot(&cp), ac.dot(&cp));
-        if d6 >= 0.0 && d5 <= d6 {
-            return c;
-        }
-        let vb = d5 * d2 - d1 * d6;
-        if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
-            return a + ac * (d2 / (d2 - d6));
-        }
-        let va = d3 * d6 - d5 * d4;
-        if va <= 0.0 && d4 - d3 >= 0.0 && d5 - d6 >= 0.0 {
-            return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
-        }
-        let denom = 1.0 / (va + vb + vc);
-        a + ab * (vb * denom) + ac * (vc * denom)
     }
 
     /// Balls placed across the gear, touching it, just clear of it and centimetres off: the
@@ -303,7 +271,10 @@ mod tests {
             let c = Vector3::new(c.x as f64, c.y as f64, c.z as f64);
             let exact = triangles
                 .iter()
-                .map(|t| (nearest_on_triangle(&c, t) - c).norm())
+                .map(|t| {
+                    let corners = t.map(Point3::from);
+                    (closest_on_triangle(&Point3::from(c), &corners).coords - c).norm()
+                })
                 .fold(f64::INFINITY, f64::min)
                 - r as f64;
             let bound = search

@@ -126,7 +126,7 @@ impl ModelSamples {
 
 /// The point of triangle `t` closest to `p` (by the triangle's Voronoi regions: corners,
 /// edges, interior).
-fn closest_on_triangle(p: &Point3<f64>, t: &[Point3<f64>; 3]) -> Point3<f64> {
+pub(crate) fn closest_on_triangle(p: &Point3<f64>, t: &[Point3<f64>; 3]) -> Point3<f64> {
     let [a, b, c] = t;
     let (ab, ac, ap) = (b - a, c - a, p - a);
     let (d1, d2) = (ab.dot(&ap), ac.dot(&ap));
