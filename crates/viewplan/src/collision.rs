@@ -460,8 +460,8 @@ impl CollisionModel {
     fn mesh_lower_bound(&self, pa: &PPose, a: usize, pb: &PPose, b: usize) -> Option<f64> {
         let (sa, sb) = (&*self.bodies[a].shape.0, &*self.bodies[b].shape.0);
         match (&self.mesh_searches[a], &self.mesh_searches[b]) {
-            (Some(search), None) => search.lower_bound(sa.as_trimesh()?, pa, sb, pb),
-            (None, Some(search)) => search.lower_bound(sb.as_trimesh()?, pb, sa, pa),
+            (Some(search), None) => search.lower_bound(pa, sb, pb),
+            (None, Some(search)) => search.lower_bound(pb, sa, pa),
             _ => None,
         }
     }

@@ -32,7 +32,7 @@ const TRIANGLE_STEPS: usize = 24;
 struct Node {
     centre: Vector3<f64>,
     half: Vector3<f64>,
-    /// `order[start..end]` are this node's triangles.
+    /// `triangles[start..end]` are this node's triangles.
     start: u32,
     end: u32,
     /// Index of the second child (the first follows this node); 0 for a leaf.
@@ -43,8 +43,9 @@ struct Node {
 #[derive(Clone, Debug)]
 pub(crate) struct MeshDistance {
     nodes: Vec<Node>,
-    /// Triangle indices, in leaf order.
-    order: Vec<u32>,
+    /// The mesh's triangles in f64, in leaf order: a leaf reads consecutive memory, and a
+    /// search converts nothing.
+    triangles: Vec<[Vector3<f64>; 3]>,
 }
 
 impl MeshDistance {
@@ -62,19 +63,14 @@ impl MeshDistance {
         if !corners.is_empty() {
             build(&corners, &mut order, 0, &mut nodes);
         }
-        MeshDistance { nodes, order }
+        let triangles = order.iter().map(|&k| corners[k as usize]).collect();
+        MeshDistance { nodes, triangles }
     }
 
-    /// A lower bound on the distance between `mesh` (the one given to [`of`](Self::of)) at
-    /// `mesh_pose` and the convex `body` at `body_pose` (mostly within a tenth of it, see the
+    /// A lower bound on the distance between the mesh given to [`of`](Self::of), at
+    /// `mesh_pose`, and the convex `body` at `body_pose` (mostly within a tenth of it, see the
     /// tests). `None` when `body` has no support map.
-    pub(crate) fn lower_bound(
-        &self,
-        mesh: &TriMesh,
-        mesh_pose: &PPose,
-        body: &dyn Shape,
-        body_pose: &PPose,
-    ) -> Option<f64> {
+    pub(crate) fn lower_bound(&self, mesh_pose: &PPose, body: &dyn Shape, body_pose: &PPose) -> Option<f64> {
         let map = body.as_support_map()?;
         let pos12 = mesh_pose.inv_mul(body_pose);
         let support = |d: &Vector3<f64>| -> Vector3<f64> {
@@ -100,10 +96,7 @@ impl MeshDistance {
             }
             let node = &self.nodes[i];
             if node.second == 0 {
-                for &k in &self.order[node.start as usize..node.end as usize] {
-                    let tri = mesh.triangle(k);
-                    let corners =
-                        [tri.a, tri.b, tri.c].map(|v| Vector3::new(v.x as f64, v.y as f64, v.z as f64));
+                for corners in &self.triangles[node.start as usize..node.end as usize] {
                     let centroid = (corners[0] + corners[1] + corners[2]) / 3.0;
                     let triangle_support = |d: &Vector3<f64>| {
                         *corners
@@ -277,9 +270,7 @@ mod tests {
                 })
                 .fold(f64::INFINITY, f64::min)
                 - r as f64;
-            let bound = search
-                .lower_bound(&mesh, &mesh_pose, &Ball::new(r), &body_pose)
-                .unwrap();
+            let bound = search.lower_bound(&mesh_pose, &Ball::new(r), &body_pose).unwrap();
             assert!(bound <= exact.max(0.0) + 1e-7, "trial {trial}: {bound} > {exact}");
             if exact > 0.0 {
                 clear += 1;
