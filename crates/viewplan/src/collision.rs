@@ -322,13 +322,15 @@ impl CollisionModel {
         for &(a, b) in pairs {
             let rate = travel[a] + travel[b];
             // A lower bound `d` on the distance settles the pair when it is beyond the
-            // clearance and its step reaches as far as matters.
+            // clearance by the pose check's slack (`certainly_apart`, so that the two agree on
+            // every checked sample) and its step reaches as far as matters.
             let settled = |d: f64, best: f64| {
-                d > c && (rate == 0.0 || (d - c) / rate >= best.min(max_step) || best <= min_step)
+                d > c + APART_SLACK
+                    && (rate == 0.0 || (d - c) / rate >= best.min(max_step) || best <= min_step)
             };
             let step = |d: f64| if rate > 0.0 { (d - c) / rate } else { f64::INFINITY };
             // The spheres alone may prove this pair free for as far as it matters.
-            let lower = sphere_gap(&spheres[a], &spheres[b]);
+            let mut lower = sphere_gap(&spheres[a], &spheres[b]);
             if settled(lower, best) {
                 best = best.min(step(lower));
                 continue;
@@ -339,6 +341,7 @@ impl CollisionModel {
                     best = best.min(step(d));
                     continue;
                 }
+                lower = lower.max(d);
             }
             // The mesh's certified bound settles the pair as the pose check does
             // (`certainly_apart`): beyond the clearance, free for the step it allows.
@@ -348,18 +351,19 @@ impl CollisionModel {
                     continue;
                 }
             }
+            // The verdict is the pose check's own: a sample passes here exactly when it passes
+            // `first_collision` (the bounds above are the ones `certainly_apart` uses). parry's
+            // distance and its closest points can disagree by far more than their last digits
+            // (a UR5 forearm hull 2.3 mm or more from the sensor housing by a certified bound:
+            // `distance` 3.2 mm, `closest_points` within the 1 mm clearance), so a large
+            // distance alone does not pass a pair the pose check would refuse.
+            let apart = lower > c + APART_SLACK;
+            if !apart && self.pair_collides(&pa, a, &pb, b) {
+                return Err((a, b));
+            }
             let d = parry3d::query::distance(&pa, &*self.bodies[a].shape.0, &pb, &*self.bodies[b].shape.0);
             match d {
-                // Near the clearance the verdict is the pose check's own (GJK distances and
-                // closest points can disagree in the last digits): a sample passes here
-                // exactly when it passes `first_collision`.
-                Ok(d) if d.distance as f64 <= 2.0 * c.max(1e-4) => {
-                    if self.pair_collides(&pa, a, &pb, b) {
-                        return Err((a, b));
-                    }
-                    best = best.min(step((d.distance as f64).max(c)));
-                }
-                Ok(d) => best = best.min(step(d.distance as f64)),
+                Ok(d) => best = best.min(step((d.distance as f64).max(lower).max(c))),
                 // A pair parry cannot measure: a collision (never silently pass it).
                 Err(_) => return Err((a, b)),
             }
@@ -386,11 +390,12 @@ impl CollisionModel {
     }
 
     /// True only when bodies `a` and `b` are certainly farther apart than the clearance by
-    /// more than [`APART_SLACK`]: their bounding spheres are, or the supports of a
-    /// triangle-mesh body's hull say so, or (nearer) the certified bound of its triangles'
-    /// hierarchy ([`MeshDistance`]). Such a pair is one `pair_collides` calls free — but for
-    /// parry's GJK answering 0 for a body millimetres from a flat face (see `mesh_distance`),
-    /// which this corrects; on a 69 000-face part it replaces a search of the part's
+    /// more than [`APART_SLACK`]: their bounding spheres are, or the bodies' supports (a
+    /// triangle-mesh body's hull points, a convex shape's support map) say so, or (nearer)
+    /// the certified bound of a mesh's triangles' hierarchy ([`MeshDistance`]). Such a pair is
+    /// one `pair_collides` calls free — but for parry's GJK answering 0 for a body
+    /// millimetres from a flat face (see `mesh_distance`), or its closest points calling two
+    /// convex hulls 2.3 mm apart closer than 1 mm (see `safe_advance`), which this corrects; on a 69 000-face part it replaces a search of the part's
     /// triangles by a few hundred dot products (refinement on the rabbit: 1.8 of 5.7 ms per
     /// evaluation went to that search).
     fn certainly_apart(
@@ -410,15 +415,18 @@ impl CollisionModel {
                 .is_some_and(|d| d > beyond)
     }
 
-    /// A lower bound on the distance between bodies `a` and `b` at `poses` when one of them
-    /// is a triangle mesh (see [`MeshHull`]), from the bodies' support points alone.
+    /// A lower bound on the distance between bodies `a` and `b` at `poses`, from the bodies'
+    /// support points alone: a triangle mesh's hull points (see [`MeshHull`]) or a convex
+    /// shape's own support map. For two convex shapes it corrects parry's `closest_points`,
+    /// which can call a pair within the clearance that is certainly farther (see
+    /// `safe_advance`).
     ///
     /// Gilbert's iteration (Frank–Wolfe with exact line search) for the point `x` of the
     /// Minkowski difference `A − B` nearest the origin; at each step the support `w` of
     /// `A − B` against `x` certifies `distance ≥ x·w / |x|` (no point of `A − B` lies below
     /// that plane). The bound is the best certificate met, valid however early the
-    /// iteration stops (`mesh_distance::gilbert_bound`; at least 0). `None` when neither body
-    /// is a mesh or the other has no support map.
+    /// iteration stops (`mesh_distance::gilbert_bound`; at least 0). `None` when a body has
+    /// no support map (a compound or a triangle mesh without hull).
     fn hull_lower_bound(
         &self,
         poses: &[Pose],
@@ -426,9 +434,6 @@ impl CollisionModel {
         a: usize,
         b: usize,
     ) -> Option<f64> {
-        if self.hulls[a].is_none() && self.hulls[b].is_none() {
-            return None;
-        }
         // Both bodies need a support map: a mesh's hull points, or parry's for a convex shape.
         let has_support =
             |k: usize| self.hulls[k].is_some() || self.bodies[k].shape.as_support_map().is_some();
@@ -471,6 +476,13 @@ impl CollisionModel {
     fn pair_collides(&self, pa: &PPose, a: usize, pb: &PPose, b: usize) -> bool {
         let margin = self.clearance as f32;
         let (sa, sb) = (&*self.bodies[a].shape.0, &*self.bodies[b].shape.0);
+        // Two convex shapes: their GJK distance. parry's closest points with a margin can call
+        // such a pair within it when it is certainly not (a UR5 forearm hull 2.3 mm or more
+        // from the sensor housing by a certified bound, 3.2 mm by the distance, "within 1 mm"
+        // by the closest points), and the move check steps by the distance.
+        if sa.as_support_map().is_some() && sb.as_support_map().is_some() {
+            return !matches!(parry3d::query::distance(pa, sa, pb, sb), Ok(d) if d.distance > margin);
+        }
         match closest_points(pa, sa, pb, sb, margin) {
             Ok(ClosestPoints::Disjoint) => false,
             Ok(_) => true,
