@@ -9,6 +9,7 @@ pub mod face_prices;
 pub mod greedy;
 pub mod ilp;
 pub mod reduce;
+pub mod restricted_master;
 pub mod sifting;
 
 use std::time::Instant;
@@ -21,6 +22,7 @@ use crate::visibility::VisibilityMatrix;
 
 pub use face_prices::{face_prices, FacePrices};
 pub use greedy::{greedy, greedy_weighted};
+pub use restricted_master::RestrictedMaster;
 pub use sifting::{WorkingSet, SIFTING_POOL};
 
 /// Options of [`solve`].

@@ -1,6 +1,7 @@
 //! Column generation for the partial cover (design §6, global). The restricted master problem
 //! is the LP of the partial cover over an *active* subset of the pool; its duals price each
-//! face ([`crate::cover::face_prices`]). Each round
+//! face ([`crate::cover::RestrictedMaster`], kept from round to round and re-solved from its
+//! last basis). Each round
 //!
 //! 1. adds the pool's poses whose reduced cost `1 − Σ p_f` is negative (the best first), and
 //! 2. when searching, runs [`super::pricing::search_nearby`] from the poses the LP uses most,
@@ -19,7 +20,7 @@ use serde::Serialize;
 
 use super::pricing::{search_nearby, SearchOptions};
 use crate::bitset::BitSet;
-use crate::cover::{face_prices, FacePrices};
+use crate::cover::{FacePrices, RestrictedMaster};
 use crate::refine::{PoseOrigin, PosePool};
 use crate::scene::Scene;
 
@@ -82,12 +83,6 @@ pub struct LpTarget {
     pub time_limit: f64,
 }
 
-/// The LP of the partial cover over the poses `active` of `pool`.
-fn restricted_lp(pool: &PosePool, active: &[usize], lp: &LpTarget) -> Option<FacePrices> {
-    let m = pool.visibility.restricted_to(active);
-    face_prices(&m, &lp.faces, lp.required, lp.time_limit)
-}
-
 /// Runs rounds from `active` (at most `max_rounds`; searching for new configurations when
 /// `search`), growing `pool` and `active`. Deterministic for `seed` at any thread count.
 pub fn generate(
@@ -109,8 +104,13 @@ pub fn generate(
     let mut rounds = Vec::new();
     let mut last = None;
     let mut converged = false;
+    // The LP over the active set, grown with it and re-solved from its last basis.
+    let mut master = RestrictedMaster::new(pool.visibility.face_count(), &lp.faces, lp.required);
+    for &k in &active {
+        master.add_pose(pool.visibility.column(k));
+    }
     for round in 0..max_rounds {
-        let Some(prices) = restricted_lp(pool, &active, lp) else {
+        let Some(prices) = master.solve(lp.time_limit) else {
             break;
         };
         let priced = prices.priced_faces();
@@ -191,6 +191,7 @@ pub fn generate(
             break;
         }
         for k in added {
+            master.add_pose(pool.visibility.column(k));
             active.push(k);
         }
         last = Some(prices);
