@@ -574,6 +574,79 @@ mod tests {
     }
 
     #[test]
+    fn convex_pairs_collide_by_their_distance_and_the_move_check_agrees() {
+        // A ball against a box, at random poses across the clearance: the verdict is the
+        // exact ball–box distance's (away from f32 rounding at the clearance). A convex hull
+        // of random points against the box: the move check's verdict at a sample is the pose
+        // check's, the property that failed when parry's closest points and its distance
+        // disagreed.
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let half = [0.03, 0.02, 0.01];
+        let points: Vec<PVec> = (0..40)
+            .map(|_| {
+                PVec::new(
+                    rng.random_range(-0.02..0.02f32),
+                    rng.random_range(-0.05..0.05f32),
+                    rng.random_range(-0.01..0.01f32),
+                )
+            })
+            .collect();
+        let hull = SharedShape::convex_hull(&points).unwrap();
+        let ball = 0.015;
+        let clearance = 0.001;
+        let model = |shape: SharedShape| {
+            let bodies = vec![
+                CollisionBody {
+                    name: "box".into(),
+                    group: 0,
+                    shape: SharedShape::cuboid(half[0] as f32, half[1] as f32, half[2] as f32),
+                },
+                CollisionBody {
+                    name: "other".into(),
+                    group: 1,
+                    shape,
+                },
+            ];
+            CollisionModel::new(bodies, clearance)
+        };
+        let (with_ball, with_hull) = (model(SharedShape::ball(ball as f32)), model(hull));
+        let (mut hits, mut misses) = (0, 0);
+        for _ in 0..2000 {
+            let t = Vector3::new(
+                rng.random_range(-0.06..0.06),
+                rng.random_range(-0.06..0.06),
+                rng.random_range(-0.05..0.05),
+            );
+            let rot = UnitQuaternion::from_scaled_axis(Vector3::new(
+                rng.random_range(-3.0..3.0),
+                rng.random_range(-3.0..3.0),
+                rng.random_range(-3.0..3.0),
+            ));
+            let poses = vec![Pose::identity(), Pose::from_parts(Translation3::from(t), rot)];
+            let outside: f64 = (0..3)
+                .map(|k| (t[k].abs() - half[k]).max(0.0).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            let exact = outside - ball;
+            let verdict = with_ball.first_collision(&poses).is_some();
+            if (exact - clearance).abs() > 1e-5 {
+                assert_eq!(verdict, exact <= clearance, "ball at {t:?}: distance {exact}");
+                if verdict {
+                    hits += 1;
+                } else {
+                    misses += 1;
+                }
+            }
+            for m in [&with_ball, &with_hull] {
+                let advance = m.safe_advance(&poses, &[(0, 1)], &[0.1, 0.1], 0.01, 1.0);
+                assert_eq!(advance.is_err(), m.first_collision(&poses).is_some(), "at {t:?}");
+            }
+        }
+        assert!(hits > 100 && misses > 100, "{hits} collisions, {misses} free");
+    }
+
+    #[test]
     fn skipped_pairs_are_the_pairs_parry_calls_free() {
         // The gear as a triangle mesh against a small box, placed at random around it and at
         // distances across the clearance: the verdict with the sphere and hull prefilters is
