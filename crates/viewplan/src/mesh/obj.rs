@@ -36,8 +36,8 @@ pub fn parse_obj(bytes: &[u8]) -> Result<RawMesh, MeshProblem> {
     Ok(raw)
 }
 
-/// Checks every `f` line of an OBJ file: each index must name an existing vertex, texture
-/// coordinate or normal (OBJ indices are 1-based, negative ones count back from the last one
+/// Checks every `f`, `l` and `p` line of an OBJ file: each index must name an existing vertex,
+/// texture coordinate or normal (OBJ indices are 1-based, negative ones count back from the last one
 /// read so far). tobj does not check the latter two (an index near `usize::MAX` overflowed
 /// inside it, found by fuzzing).
 fn obj_face_indices(text: &str) -> Result<(), MeshProblem> {
@@ -71,12 +71,20 @@ fn obj_face_indices(text: &str) -> Result<(), MeshProblem> {
             }
             Some("vt") => texcoords += 1,
             Some("vn") => normals += 1,
-            Some("f") => {
+            // Faces, and the line and point elements tobj reads with the same indices (a
+            // line's texture index counting back past the first one overflowed inside tobj,
+            // found by fuzzing).
+            Some(kind @ ("f" | "l" | "p")) => {
                 let items: Vec<&str> = it.collect();
-                if items.len() < 3 {
+                let (least, element) = match kind {
+                    "f" => (3, "a face needs at least three vertices"),
+                    "l" => (2, "a line element needs at least two vertices"),
+                    _ => (1, "a point element needs at least one vertex"),
+                };
+                if items.len() < least {
                     return Err(MeshProblem::Malformed {
                         format: "OBJ",
-                        detail: format!("line {}: a face needs at least three vertices", lineno + 1),
+                        detail: format!("line {}: {element}", lineno + 1),
                     });
                 }
                 for item in items {
@@ -91,6 +99,15 @@ fn obj_face_indices(text: &str) -> Result<(), MeshProblem> {
                         idx != 0 && resolved >= 0 && resolved < count
                     };
                     if !names(idx, vertices) {
+                        if kind != "f" {
+                            return Err(MeshProblem::Malformed {
+                                format: "OBJ",
+                                detail: format!(
+                                    "line {}: the element refers to vertex `{idx}`, but the file has {vertices} before it",
+                                    lineno + 1
+                                ),
+                            });
+                        }
                         return Err(MeshProblem::IndexOutOfRange {
                             face,
                             index: idx,
@@ -108,17 +125,47 @@ fn obj_face_indices(text: &str) -> Result<(), MeshProblem> {
                             return Err(MeshProblem::Malformed {
                                 format: "OBJ",
                                 detail: format!(
-                                    "line {}: face {face} refers to {what} `{part}`, but the file has {count} before it",
-                                    lineno + 1
+                                    "line {}: {} refers to {what} `{part}`, but the file has {count} before it",
+                                    lineno + 1,
+                                    if kind == "f" { format!("face {face}") } else { "the element".to_string() }
                                 ),
                             });
                         }
                     }
                 }
-                face += 1;
+                if kind == "f" {
+                    face += 1;
+                }
             }
             _ => {}
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SQUARE: &str = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0.5 0.5\n";
+
+    #[test]
+    fn line_and_point_elements_are_checked_like_faces() {
+        // A line element whose texture index counts back past the first one (tobj overflowed
+        // on it), one naming a missing vertex, and a point element with none.
+        for (element, says) in [
+            ("l 1/1 2/-2\n", "texture coordinate `-2`"),
+            ("l 1 9\n", "vertex `9`"),
+            ("p\n", "at least one vertex"),
+        ] {
+            let text = format!("{SQUARE}f 1/1 2/1 3/1\n{element}");
+            let err = parse_obj(text.as_bytes()).unwrap_err().to_string();
+            assert!(err.contains("line 7") && err.contains(says), "{element:?}: {err}");
+        }
+        // Valid ones are read, the face first (tobj adds a line element as a degenerate
+        // triangle, which the surface's checks then meet).
+        let text = format!("{SQUARE}f 1/1 2/1 3/1\nl 1/1 2/1\np 4\n");
+        let raw = parse_obj(text.as_bytes()).unwrap();
+        assert_eq!(raw.triangles[0], [0, 1, 2]);
+    }
 }
