@@ -395,9 +395,9 @@ impl CollisionModel {
     /// the certified bound of a mesh's triangles' hierarchy ([`MeshDistance`]). Such a pair is
     /// one `pair_collides` calls free — but for parry's GJK answering 0 for a body
     /// millimetres from a flat face (see `mesh_distance`), or its closest points calling two
-    /// convex hulls 2.3 mm apart closer than 1 mm (see `safe_advance`), which this corrects; on a 69 000-face part it replaces a search of the part's
-    /// triangles by a few hundred dot products (refinement on the rabbit: 1.8 of 5.7 ms per
-    /// evaluation went to that search).
+    /// convex hulls 2.3 mm apart closer than 1 mm (see `safe_advance`), which this corrects;
+    /// on a 69 000-face part it replaces a search of the part's triangles by a few hundred dot
+    /// products (refinement on the rabbit: 1.8 of 5.7 ms per evaluation went to that search).
     fn certainly_apart(
         &self,
         poses: &[Pose],

@@ -78,11 +78,6 @@ impl RestrictedMaster {
         }
     }
 
-    /// Poses that joined, in order.
-    pub fn pose_count(&self) -> usize {
-        self.columns.len()
-    }
-
     /// Adds a pose that sees the faces of `column` (faces the LP does not model are ignored).
     pub fn add_pose(&mut self, column: &BitSet) {
         let rows: Vec<usize> = column
@@ -162,7 +157,6 @@ impl RestrictedMaster {
                 seen_by[r].set(j);
             }
         }
-        let unseen: Vec<bool> = seen_by.iter().map(|s| s.count() == 0).collect();
         let (classes, sizes, class_of) = reduce::merge_identical_indexed(seen_by);
         let mut sum = vec![0.0; classes.len()];
         for r in 0..faces {
@@ -170,7 +164,7 @@ impl RestrictedMaster {
         }
         let mut price = vec![0.0; self.row_of.len()];
         for r in 0..faces {
-            if !unseen[r] {
+            if self.seen.get(r) {
                 price[self.faces[r]] = sum[class_of[r]] / sizes[class_of[r]] as f64;
             }
         }
