@@ -236,7 +236,7 @@ fn solve_full(unique: Vec<BitSet>, model: Model, opts: &CoverOptions) -> CoverSo
     sol.lp_bound = ilp::full_cover(&reduced, n, ilp::Solve::lp(opts.time_limit))
         .map(|o| o.dual_bound)
         .unwrap_or(0.0);
-    let remaining = (opts.time_limit - t0.elapsed().as_secs_f64()).max(1.0);
+    let remaining = seconds_left(opts.time_limit, t0);
     let exact = opts
         .exact
         .then(|| ilp::full_cover(&reduced, n, ilp::Solve::ilp(&greedy_cover, remaining)))
@@ -262,7 +262,7 @@ fn solve_partial(
         sol.seconds = t0.elapsed().as_secs_f64();
         return sol;
     }
-    let remaining = || (opts.time_limit - t0.elapsed().as_secs_f64()).max(1.0);
+    let remaining = || seconds_left(opts.time_limit, t0);
     if with_lp_bound {
         sol.lp_bound = ilp::partial_cover(unique, weights, required, n, ilp::Solve::lp(remaining()))
             .map(|o| o.dual_bound)
@@ -290,6 +290,15 @@ fn solve_partial(
         .flatten()
         .filter(|o| weight_of(&o.chosen) >= required);
     finish(sol, exact, greedy_cover, opts.exact, t0)
+}
+
+/// Seconds left of a cover's time `limit` that started at `t0`, 0 once it has passed. Each
+/// solve gets only this, so `--cover-time-limit` bounds the whole stage: a floor of one second
+/// here let a cover whose LP had spent its limit give the ILP a second more (the global
+/// method's sampled covers on the Table I rabbit started ILPs 2.4 s into their 3 s limit with
+/// a second to run).
+fn seconds_left(limit: f64, t0: Instant) -> f64 {
+    (limit - t0.elapsed().as_secs_f64()).max(0.0)
 }
 
 /// Takes the ILP's cover where there is one (else greedy's), sorts the covers, computes the
@@ -353,6 +362,17 @@ fn covers(rows: &[BitSet], chosen: &[usize]) -> bool {
 mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn a_solve_gets_what_is_left_of_the_limit_and_nothing_after_it() {
+        let ago = |s: f64| Instant::now().checked_sub(std::time::Duration::from_secs_f64(s));
+        if let (Some(two), Some(seven)) = (ago(2.0), ago(7.0)) {
+            let left = seconds_left(5.0, two);
+            assert!(left <= 3.0 && left > 2.9, "{left}");
+            assert_eq!(seconds_left(5.0, seven), 0.0);
+        }
+        assert!(seconds_left(5.0, Instant::now()) <= 5.0);
+    }
 
     fn brute_force(rows: &[BitSet], n: usize) -> usize {
         (0u32..1 << n)
