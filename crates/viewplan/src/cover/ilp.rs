@@ -58,9 +58,11 @@ impl<'a> Solve<'a> {
 /// steps of its search, and a step of a MIP over 30 000 rows can take seconds. On the rabbit
 /// with 20 000 poses the ILP ran 0.5 to 2.3 s past its 90 s (the stage 0.5 to 2.3 s past
 /// `--cover-time-limit 150`); told to stop 4 % of the limit early (at most 5 s), it ran 0.65 s
-/// past that and the stage ended at 147.1 s.
+/// past that and the stage ended at 147.1 s. A step does not shrink with the limit: with
+/// `--cover-time-limit 15` the same pool's ILP had 9 s and ran 0.4 to 1.9 s past what it was
+/// told, so the allowance is at least a quarter of the limit, up to 2.5 s.
 fn overrun_allowance(limit: f64) -> f64 {
-    (0.04 * limit).min(5.0)
+    (0.04 * limit).max((0.25 * limit).min(2.5)).min(5.0)
 }
 
 /// `seconds` from now (a day at most: HiGHS's limits are finite and an `Instant` cannot
@@ -279,6 +281,11 @@ mod tests {
         assert!(left <= 96.0 && left > 95.9, "{left}");
         let left = Solve::ilp(&[], 1000.0).seconds_left();
         assert!(left <= 995.0 && left > 994.9, "{left}");
+        // Short limits: a quarter early, 2.5 s at most.
+        let left = Solve::ilp(&[], 8.0).seconds_left();
+        assert!(left <= 6.0 && left > 5.9, "{left}");
+        let left = Solve::ilp(&[], 20.0).seconds_left();
+        assert!(left <= 17.5 && left > 17.4, "{left}");
         assert_eq!(Solve::lp(0.05).seconds_left(), 0.1);
     }
 }
