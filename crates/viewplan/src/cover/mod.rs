@@ -297,7 +297,7 @@ fn solve_partial(
 /// here let a cover whose LP had spent its limit give the ILP a second more (the global
 /// method's sampled covers on the Table I rabbit started ILPs 2.4 s into their 3 s limit with
 /// a second to run).
-fn seconds_left(limit: f64, t0: Instant) -> f64 {
+pub(super) fn seconds_left(limit: f64, t0: Instant) -> f64 {
     (limit - t0.elapsed().as_secs_f64()).max(0.0)
 }
 

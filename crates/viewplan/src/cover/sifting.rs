@@ -19,7 +19,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use super::face_prices::face_prices_in_pool;
-use super::{gap, required_faces, solve_directly, CoverOptions, CoverSolution, CoverStatus};
+use super::{gap, required_faces, seconds_left, solve_directly, CoverOptions, CoverSolution, CoverStatus};
 use crate::bitset::BitSet;
 use crate::visibility::VisibilityMatrix;
 
@@ -83,7 +83,7 @@ fn sift(
     start_poses: usize,
 ) -> CoverSolution {
     let t0 = Instant::now();
-    let left = || (opts.time_limit - t0.elapsed().as_secs_f64()).max(0.1);
+    let left = || seconds_left(opts.time_limit, t0).max(0.1);
     let n = matrix.pose_count();
     let seen = matrix.union_all();
     let mut wanted = inspectable.clone();
