@@ -233,7 +233,7 @@ fn solve_full(unique: Vec<BitSet>, model: Model, opts: &CoverOptions) -> CoverSo
         sol.seconds = t0.elapsed().as_secs_f64();
         return sol;
     }
-    sol.lp_bound = ilp::full_cover(&reduced, n, ilp::Solve::lp(opts.time_limit))
+    sol.lp_bound = ilp::full_cover(&reduced, n, ilp::Solve::lp(seconds_left(opts.time_limit, t0)))
         .map(|o| o.dual_bound)
         .unwrap_or(0.0);
     let remaining = seconds_left(opts.time_limit, t0);
