@@ -23,6 +23,7 @@ const FLAGS: &[(&str, &str)] = &[
     ("objective weight b", "--weight-b"),
     ("objective epsilon", "--epsilon"),
     ("workspace samples", "--ws-count"),
+    ("GP refit interval", "--bo-refit-every"),
     ("set-cover time limit", "--cover-time-limit"),
     ("coverage target", "--coverage-target"),
     (
@@ -306,6 +307,10 @@ pub struct RefineMethodArgs {
     /// BO: EI iterations per pose (after the BC point and 5 random points).
     #[arg(long, default_value_t = 60)]
     pub bo_iterations: usize,
+    /// BO: fit the GP's hyperparameters at every this many EI steps (1: at every step, as
+    /// the paper; in between, new points join the last fit).
+    #[arg(long, default_value_t = viewplan::optim::maximize::REFIT_EVERY)]
+    pub bo_refit_every: usize,
     /// WS: number of configurations (default: as many as IPCs).
     #[arg(long)]
     pub ws_count: Option<usize>,
@@ -326,6 +331,7 @@ impl RefineMethodArgs {
             },
             bo: BoOptions {
                 iterations: self.bo_iterations,
+                refit_every: self.bo_refit_every,
                 ..Default::default()
             },
             ws_count: self.ws_count,

@@ -223,6 +223,10 @@ fn bad_values_name_the_file_or_flag_the_value_and_the_range() {
             vec!["--example", "gear", "--ipcs", "0"],
             vec!["--ipcs", "at least 1, got 0"],
         ),
+        (
+            vec!["--example", "gear", "--method", "bo", "--bo-refit-every", "0"],
+            vec!["--bo-refit-every", "at least 1", "got 0"],
+        ),
     ];
     for (args, expected) in cases {
         let out = dir.path().join("plan");

@@ -5,7 +5,9 @@
 //! First recorded before the code was split into the workspace (e92447c); re-recorded once
 //! since, when the shadow-segment test became exact (the f32 BVH had called a handful of
 //! clear segments blocked — 2 face-pose pairs in 4 050 gear configurations — which moved one
-//! BO pose of the gear). To re-record after a change that is meant to alter plans, run
+//! BO pose of the gear), and again when the GP's hyperparameters came to be refitted at every
+//! fifth step (`--bo-refit-every 1` keeps the plans of before, see
+//! `gear-example-refit-every-step`). To re-record after a change that is meant to alter plans, run
 //! `VIEWPLAN_RECORD_PLANS=1 cargo test --release --test plans_as_before -- --include-ignored`
 //! and say why in the commit.
 
@@ -103,6 +105,16 @@ fn assert_same_plan(name: &str, args: &[&str]) {
 #[test]
 fn the_built_in_gear_plans_as_before() {
     assert_same_plan("gear-example", &["--example", "gear"]);
+}
+
+/// With the GP refitted at every step, BO plans as it did before refits became periodic:
+/// this record is the `gear-example` one of before that change, unchanged.
+#[test]
+fn the_built_in_gear_plans_as_before_with_a_refit_at_every_step() {
+    assert_same_plan(
+        "gear-example-refit-every-step",
+        &["--example", "gear", "--bo-refit-every", "1"],
+    );
 }
 
 #[test]

@@ -15,6 +15,7 @@ const KEYWORDS: &[(&str, &str)] = &[
     ("objective weight b", "weight_b"),
     ("objective epsilon", "epsilon"),
     ("workspace samples", "ws_count"),
+    ("GP refit interval", "bo_refit_every"),
     ("set-cover time limit", "cover_time_limit"),
     ("coverage target", "coverage_target"),
     ("reachable-surface sampling", "reach_round / reach_max_samples"),

@@ -54,6 +54,20 @@ def test_keyword_options_are_the_cli_flags(cli, tmp_path):
     document = read_plan(tmp_path / "cli")
     assert_same_poses(plan, document)
     assert document["inputs"]["bo_iterations"] == 8
+    assert document["inputs"]["bo_refit_every"] == 5
+    # The refit interval reaches the optimiser the same way from both.
+    cli(
+        "plan", "--example", "hirth", "--method", "bo", "--seed", "3", "--ipcs", "12",
+        "--bo-iterations", "30", "--bo-refit-every", "1", "--cover-time-limit", "20",
+        "--no-reachable", "--out", tmp_path / "cli1",
+    )
+    every_step = viewplan.plan(
+        viewplan.example("hirth"), method="bo", seed=3, ipcs=12, bo_iterations=30,
+        bo_refit_every=1, cover_time_limit=20, reachable=False,
+    )
+    document = read_plan(tmp_path / "cli1")
+    assert_same_poses(every_step, document)
+    assert document["inputs"]["bo_refit_every"] == 1
     # A different seed is a different plan: the seed reaches the planner.
     other = viewplan.plan(
         viewplan.example("hirth"), method="bo", seed=4, ipcs=12, bo_iterations=8, reachable=False
@@ -154,6 +168,8 @@ def test_bad_options_are_named_by_their_keyword():
         viewplan.plan(part, units="cm")
     with pytest.raises(ValueError, match="coverage_target"):
         viewplan.plan(part, coverage_target=1.5)
+    with pytest.raises(ValueError, match=r"^bo_refit_every \(GP refit interval\): must be at least 1"):
+        viewplan.plan(part, method="bo", bo_refit_every=0)
     with pytest.raises(ValueError, match="unknown example part `cog`"):
         viewplan.example("cog")
     assert set(viewplan.OPTIONS) >= {"ipcs", "cover_time_limit", "reachable"}

@@ -73,6 +73,7 @@ def plan(
     weight_b: float = 1.0,
     epsilon: float = 1.0,
     bo_iterations: int = 60,
+    bo_refit_every: int = 5,
     ws_count: Optional[int] = None,
     bc_start_only: bool = False,
     aim_rounds: int = 4,

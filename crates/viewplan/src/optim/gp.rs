@@ -1,7 +1,9 @@
 //! The Gaussian-process surrogate of the BO of design §6: a Matérn 5/2 kernel whose length
 //! scales (one per dimension), signal and noise variances are fitted to the data by maximising
 //! the marginal likelihood (Nelder–Mead in log space). It works on ≤ 70 points in ≤ 10
-//! dimensions, where a dense Cholesky on nalgebra costs microseconds.
+//! dimensions, where a dense Cholesky on nalgebra costs microseconds. Between refits of the
+//! hyperparameters a new point extends the factor by one row ([`Gp::extended`]), `O(n²)`
+//! instead of the fit's some 70 factorisations.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -14,6 +16,8 @@ pub struct Gp {
     alpha: DVector<f64>,
     inv_ls: Vec<f64>,
     sf2: f64,
+    /// Noise variance (with the `1e-10` jitter): the kernel matrix's diagonal is `sf2 + sn2`.
+    sn2: f64,
     y_mean: f64,
     pub(crate) y_std: f64,
 }
@@ -33,6 +37,16 @@ fn matern52(r: f64) -> f64 {
     (1.0 + s + s * s / 3.0) * (-s).exp()
 }
 
+/// The data standardised: mean, standard deviation (1 for constant data) and `(y − mean)/sd`.
+fn standardised(y: &[f64]) -> (f64, f64, DVector<f64>) {
+    let n = y.len() as f64;
+    let y_mean = y.iter().sum::<f64>() / n;
+    let var = y.iter().map(|v| (v - y_mean).powi(2)).sum::<f64>() / n;
+    let y_std = if var > 1e-24 { var.sqrt() } else { 1.0 };
+    let ys = DVector::from_iterator(y.len(), y.iter().map(|v| (v - y_mean) / y_std));
+    (y_mean, y_std, ys)
+}
+
 fn scaled_distance(a: &[f64], b: &[f64], inv_ls: &[f64]) -> f64 {
     a.iter()
         .zip(b)
@@ -40,6 +54,11 @@ fn scaled_distance(a: &[f64], b: &[f64], inv_ls: &[f64]) -> f64 {
         .map(|((x, y), l)| ((x - y) * l).powi(2))
         .sum::<f64>()
         .sqrt()
+}
+
+/// The noise variance on the kernel matrix's diagonal, with a jitter that keeps it definite.
+fn jittered(sn2: f64) -> f64 {
+    sn2 + 1e-10
 }
 
 impl Gp {
@@ -63,7 +82,7 @@ impl Gp {
                 k[(i, j)] = v;
                 k[(j, i)] = v;
             }
-            k[(j, j)] = sf2 * matern52(0.0) + (sn2 + 1e-10);
+            k[(j, j)] = sf2 * matern52(0.0) + jittered(sn2);
         }
         let chol = k.cholesky()?;
         let alpha = chol.solve(y);
@@ -76,11 +95,7 @@ impl Gp {
     /// likelihood (Nelder–Mead in log space from `start`). Returns the GP and its θ.
     pub fn fit(x: &[Vec<f64>], y: &[f64], start: Option<&Theta>, effort: usize) -> (Gp, Theta) {
         let d = x[0].len();
-        let n = y.len() as f64;
-        let y_mean = y.iter().sum::<f64>() / n;
-        let var = y.iter().map(|v| (v - y_mean).powi(2)).sum::<f64>() / n;
-        let y_std = if var > 1e-24 { var.sqrt() } else { 1.0 };
-        let ys = DVector::from_iterator(y.len(), y.iter().map(|v| (v - y_mean) / y_std));
+        let (_, _, ys) = standardised(y);
         let bounds = theta_bounds(d);
         let default: Theta = {
             let mut t = vec![0.3f64.ln(); d];
@@ -91,27 +106,71 @@ impl Gp {
         let start = start.cloned().unwrap_or(default.clone());
         let f = |t: &[f64]| Gp::nll(x, &ys, &t.to_vec()).map(|r| r.0).unwrap_or(1e300);
         let (theta, _) = nelder_mead(&f, &start, &bounds, effort);
-        let (_, chol, alpha) = Gp::nll(x, &ys, &theta)
-            .or_else(|| Gp::nll(x, &ys, &default))
+        // The factor is made with the fit's θ, else the default, else a very large nugget,
+        // which always factors.
+        let gp = Gp::with_theta(x, y, &theta)
+            .or_else(|| Gp::with_theta(x, y, &default))
             .unwrap_or_else(|| {
-                // A very large nugget always factors.
                 let mut t = default.clone();
                 t[d + 1] = 0.1f64.ln();
-                Gp::nll(x, &ys, &t).expect("a GP with a large nugget factors")
+                Gp::with_theta(x, y, &t).expect("a GP with a large nugget factors")
             });
-        let inv_ls = theta[..d].iter().map(|l| (-l).exp()).collect();
-        (
-            Gp {
-                x: x.to_vec(),
-                chol,
-                alpha,
-                inv_ls,
-                sf2: theta[d].exp(),
-                y_mean,
-                y_std,
-            },
-            theta,
-        )
+        (gp, theta)
+    }
+
+    /// The GP of `(x, y)` with the hyperparameters `theta`, not fitted; `None` where its
+    /// kernel matrix does not factor.
+    fn with_theta(x: &[Vec<f64>], y: &[f64], theta: &Theta) -> Option<Gp> {
+        let d = x[0].len();
+        let (y_mean, y_std, ys) = standardised(y);
+        let (_, chol, alpha) = Gp::nll(x, &ys, theta)?;
+        Some(Gp {
+            x: x.to_vec(),
+            chol,
+            alpha,
+            inv_ls: theta[..d].iter().map(|l| (-l).exp()).collect(),
+            sf2: theta[d].exp(),
+            sn2: theta[d + 1].exp(),
+            y_mean,
+            y_std,
+        })
+    }
+
+    /// The GP with the same hyperparameters and one point more: `x` (unit cube) joins the
+    /// data, and `y` is every value, the new one last (the data is standardised anew). The
+    /// factor gains one row, `l = L⁻¹k` and `√(k(x, x) − ‖l‖²)`, which is the row a full
+    /// factorisation computes (the sums in another order, so equal to rounding). `None` when
+    /// that diagonal is not positive: the point is too close to the data for this θ, and
+    /// the caller fits afresh.
+    pub fn extended(&self, x: &[f64], y: &[f64]) -> Option<Gp> {
+        let n = self.x.len();
+        debug_assert_eq!(y.len(), n + 1);
+        let k = DVector::from_iterator(
+            n + 1,
+            self.x
+                .iter()
+                .map(|xi| self.sf2 * matern52(scaled_distance(xi, x, &self.inv_ls)))
+                .chain(std::iter::once(self.sf2 * matern52(0.0) + jittered(self.sn2))),
+        );
+        let chol = self.chol.insert_column(n, k);
+        let diagonal = chol.l_dirty()[(n, n)];
+        if !(diagonal.is_finite() && diagonal > 0.0) {
+            return None;
+        }
+        let (y_mean, y_std, ys) = standardised(y);
+        let alpha = chol.solve(&ys);
+        let mut data = self.x.clone();
+        data.push(x.to_vec());
+        Some(Gp {
+            x: data,
+            chol,
+            alpha,
+            inv_ls: self.inv_ls.clone(),
+            sf2: self.sf2,
+            sn2: self.sn2,
+            y_mean,
+            y_std,
+        })
     }
 
     /// Posterior mean and standard deviation at `p` (unit cube), in the data's units.
@@ -136,6 +195,34 @@ impl Gp {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_point_joining_the_factor_gives_the_gp_fitted_with_it() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let x: Vec<Vec<f64>> = (0..14)
+            .map(|_| (0..3).map(|_| rng.random_range(0.0..1.0)).collect())
+            .collect();
+        let y: Vec<f64> = x.iter().map(|p| (4.0 * p[0]).sin() + p[1] * p[2]).collect();
+        let theta: Theta = vec![0.4f64.ln(), 0.2f64.ln(), 0.7f64.ln(), 0.3, 1e-5f64.ln()];
+        let mut grown = Gp::with_theta(&x[..10], &y[..10], &theta).unwrap();
+        for n in 10..14 {
+            grown = grown.extended(&x[n], &y[..=n]).unwrap();
+        }
+        let whole = Gp::with_theta(&x, &y, &theta).unwrap();
+        assert_eq!((grown.y_mean, grown.y_std), (whole.y_mean, whole.y_std));
+        for _ in 0..50 {
+            let p: Vec<f64> = (0..3).map(|_| rng.random_range(0.0..1.0)).collect();
+            let ((m1, s1), (m2, s2)) = (grown.predict(&p), whole.predict(&p));
+            assert!(
+                (m1 - m2).abs() < 1e-9 && (s1 - s2).abs() < 1e-9,
+                "{m1} {s1} vs {m2} {s2}"
+            );
+        }
+        // At a data point the two agree on the (small) posterior spread too.
+        let ((_, s1), (_, s2)) = (grown.predict(&x[12]), whole.predict(&x[12]));
+        assert!(s1 < 0.05 * whole.y_std && (s1 - s2).abs() < 1e-9);
+    }
 
     #[test]
     fn gp_interpolates_and_is_uncertain_away_from_data() {

@@ -12,6 +12,18 @@ use super::gp::{Gp, Theta};
 use super::nelder_mead::nelder_mead;
 use crate::limit_box;
 
+/// The default [`BoOptions::refit_every`]. A fit is some 70 factorisations of the kernel
+/// matrix and was two thirds of the optimiser's time on the rabbit; docs/BENCHMARKS.md
+/// ("GP refits") has what 1, 3 and 5 cost and give on `bench refine` and Table I's BO column.
+pub const REFIT_EVERY: usize = 5;
+
+/// While the GP holds fewer points than this its hyperparameters are refitted at every step
+/// whatever [`BoOptions::refit_every`] says: with few points they move most from step to
+/// step, and such fits are cheap. Refitting every fifth step from the start left BO 0.155
+/// from Hartmann-3's minimum after 45 evaluations (mean of 5 seeds; at every step 0.0006);
+/// with this, 0.0006 again (Branin: 0.0096 both).
+pub const REFIT_EVERY_STEP_BELOW: usize = 20;
+
 /// Options of [`maximize`].
 #[derive(Clone, Copy, Debug)]
 pub struct BoOptions {
@@ -25,6 +37,11 @@ pub struct BoOptions {
     pub acquisition_samples: usize,
     /// `None` switches domain reduction off.
     pub domain_reduction: Option<DomainReductionParams>,
+    /// The GP's hyperparameters are fitted by marginal likelihood at every this many
+    /// acquisition steps (1: at every step), and at every step while the GP holds fewer than
+    /// [`REFIT_EVERY_STEP_BELOW`] points; in between, each new point extends the last fit's
+    /// factor with the same hyperparameters.
+    pub refit_every: usize,
     pub seed: u64,
 }
 
@@ -36,6 +53,7 @@ impl Default for BoOptions {
             xi: 0.01,
             acquisition_samples: 384,
             domain_reduction: Some(DomainReductionParams::default()),
+            refit_every: REFIT_EVERY,
             seed: 0,
         }
     }
@@ -120,11 +138,27 @@ pub fn maximize(
     }
     let mut domain = opts.domain_reduction.map(|p| DomainReduction::new(&sub, p));
     let mut theta: Option<Theta> = None;
-    for _ in 0..opts.iterations {
+    // The last step's GP: extended by the point that step evaluated until the next refit.
+    let mut last: Option<Gp> = None;
+    for step in 0..opts.iterations {
         let xs: Vec<Vec<f64>> = result.history.iter().map(|(x, _)| to_unit(x)).collect();
         let ys: Vec<f64> = result.history.iter().map(|(_, y)| *y).collect();
-        let (gp, t) = Gp::fit(&xs, &ys, theta.as_ref(), 40 + 10 * free.len());
-        theta = Some(t);
+        let extended = match (&last, xs.last()) {
+            (Some(g), Some(x))
+                if xs.len() >= REFIT_EVERY_STEP_BELOW && step % opts.refit_every.max(1) != 0 =>
+            {
+                g.extended(x, &ys)
+            }
+            _ => None,
+        };
+        let gp = match extended {
+            Some(g) => g,
+            None => {
+                let (g, t) = Gp::fit(&xs, &ys, theta.as_ref(), 40 + 10 * free.len());
+                theta = Some(t);
+                g
+            }
+        };
         let box_now: Vec<[f64; 2]> = domain
             .as_ref()
             .map(|d| d.bounds().to_vec())
@@ -200,6 +234,7 @@ pub fn maximize(
             let b: Vec<f64> = free.iter().map(|&k| result.best_x[k]).collect();
             d.update(&b);
         }
+        last = Some(gp);
     }
     result
 }

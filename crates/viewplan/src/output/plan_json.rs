@@ -135,6 +135,7 @@ impl PlanDocument {
             "objective_weights": o.weights,
             "bo_iterations": o.bo.iterations,
             "bo_initial_random": o.bo.initial_random,
+            "bo_refit_every": o.bo.refit_every,
             "bo_probe_bounded_fit": o.probe_bounded_fit,
             "cover_time_limit": plan.options.cover.time_limit,
             "coverage_target": plan.options.cover.coverage_target,

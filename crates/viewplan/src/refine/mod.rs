@@ -116,6 +116,12 @@ impl RefineOptions {
                 format!("must be positive (it keeps 1/(F1 + ε) finite), got {}", w.epsilon),
             ));
         }
+        if self.bo.refit_every == 0 {
+            return Err(Error::invalid(
+                "GP refit interval",
+                "must be at least 1 (1 refits the hyperparameters at every step), got 0",
+            ));
+        }
         if self.ws_count == Some(0) {
             return Err(Error::invalid("workspace samples", "must be at least 1, got 0"));
         }
