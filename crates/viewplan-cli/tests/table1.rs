@@ -23,6 +23,69 @@ fn example_plan(dir: &Path, example: &str, ipcs: &str, extra: &[&str]) -> serde_
 }
 
 #[test]
+fn table1_runs_the_columns_asked_for_with_the_bo_options_given() {
+    let dir = tempfile::tempdir().unwrap();
+    let manifest = dir.path().join("m.toml");
+    std::fs::write(
+        &manifest,
+        "[[object]]\nname = \"hirth\"\nexample = \"hirth\"\nipcs = 10\n",
+    )
+    .unwrap();
+    let table_of = |extra: &[&str]| {
+        let out = dir.path().join("t1");
+        let mut args = vec!["bench", "table1", "--objects", manifest.to_str().unwrap()];
+        args.extend_from_slice(&["--runs", "2", "--ceiling-samples", "0", "--ws-many", "0"]);
+        args.extend_from_slice(&["--bo-iterations", "20"]);
+        args.extend_from_slice(extra);
+        args.extend_from_slice(&["--out", out.to_str().unwrap()]);
+        let o = viewplan(&args);
+        (o, out)
+    };
+    let (o, out) = table_of(&["--methods", "bo", "--bo-refit-every", "1"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let table: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("table1.json")).unwrap()).unwrap();
+    let runs = table["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 2, "BO alone, seeds 0 and 1: {runs:?}");
+    let md = std::fs::read_to_string(out.join("table1.md")).unwrap();
+    assert!(
+        md.contains("| object | #IPCs | cell ceiling | BO | paper BC |"),
+        "{md}"
+    );
+    for run in runs {
+        assert_eq!(run["method"], "Bo");
+        let seed = run["seed"].to_string();
+        let plan_dir = dir.path().join(format!("bo-{seed}"));
+        let mut args = vec!["plan", "--example", "hirth", "--ipcs", "10", "--seed", &seed];
+        args.extend_from_slice(&["--cover-time-limit", "30", "--method", "bo"]);
+        args.extend_from_slice(&["--bo-iterations", "20", "--bo-refit-every", "1"]);
+        args.extend_from_slice(&["--out", plan_dir.to_str().unwrap()]);
+        let o = viewplan(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let doc: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(plan_dir.join("plan.json")).unwrap()).unwrap();
+        assert_eq!(run["ofips"], doc["totals"]["ofips"], "seed {seed}");
+        assert_eq!(
+            run["coverage_count"], doc["totals"]["coverage"]["count"],
+            "seed {seed}"
+        );
+    }
+    // The frontier needs the global column's coverage.
+    let (o, _) = table_of(&["--methods", "bo", "--frontier", "100"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("keep `global` in --methods"),
+        "{err}"
+    );
+    let (o, _) = table_of(&["--methods", "bo", "--bo-refit-every", "0"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("--bo-refit-every must be at least 1"),
+        "{err}"
+    );
+}
+
+#[test]
 fn table1_harness_equals_separate_plan_runs() {
     let dir = tempfile::tempdir().unwrap();
     let manifest = dir.path().join("m.toml");

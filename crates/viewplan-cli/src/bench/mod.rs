@@ -19,6 +19,15 @@ use viewplan::sensor::Sensor;
 
 use crate::progress::Bars;
 
+/// A main column of `bench table1`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum MainMethod {
+    Bc,
+    Ws,
+    Bo,
+    Global,
+}
+
 #[derive(Subcommand)]
 pub enum BenchCommand {
     /// Reproduces the paper's Table I: BC, WS, BO (and WS with many candidates) on every object
@@ -40,6 +49,13 @@ pub enum BenchCommand {
         ws_many: usize,
         #[arg(long, default_value_t = 60)]
         bo_iterations: usize,
+        /// BO: fit the GP's hyperparameters at every this many EI steps (1: every step).
+        #[arg(long, default_value_t = viewplan::optim::maximize::REFIT_EVERY)]
+        bo_refit_every: usize,
+        /// The main columns to run, of bc, ws, bo and global (the extra columns have flags
+        /// of their own).
+        #[arg(long, value_delimiter = ',', default_value = "bc,ws,bo,global")]
+        methods: Vec<MainMethod>,
         /// Set-cover time limit per run, seconds.
         #[arg(long, default_value_t = 30.0)]
         cover_time_limit: f64,
@@ -65,6 +81,10 @@ pub enum BenchCommand {
         /// BO iterations per pose.
         #[arg(long, default_value_t = 60)]
         iterations: usize,
+        /// GP refit intervals to time, one after the other in this run (e.g. `1,5`: every
+        /// step, as before, against the default).
+        #[arg(long, value_delimiter = ',', default_value = "5")]
+        refit_every: Vec<usize>,
     },
     /// Times the move stage (checks, planning around obstacles, timing) for the poses of a
     /// plan.json, with the part and cell given as for `plan`.
@@ -127,6 +147,8 @@ pub fn run(cmd: &BenchCommand) -> Result<()> {
             ceiling_samples,
             ws_many,
             bo_iterations,
+            bo_refit_every,
+            methods,
             cover_time_limit,
             coverage_target,
             bc_start_only,
@@ -136,11 +158,21 @@ pub fn run(cmd: &BenchCommand) -> Result<()> {
                 bail!("--runs must be at least 1");
             }
             let list = manifest::read_manifest(objects)?;
+            if *bo_refit_every == 0 {
+                bail!("--bo-refit-every must be at least 1 (1 refits the GP at every step), got 0");
+            }
             let opts = table1::TableOptions {
                 runs: *runs,
+                columns: table1::MainColumns {
+                    bc: methods.contains(&MainMethod::Bc),
+                    ws: methods.contains(&MainMethod::Ws),
+                    bo: methods.contains(&MainMethod::Bo),
+                    global: methods.contains(&MainMethod::Global),
+                },
                 ceiling_samples: *ceiling_samples,
                 ws_many: *ws_many,
                 bo_iterations: *bo_iterations,
+                bo_refit_every: *bo_refit_every,
                 cover_time_limit: *cover_time_limit,
                 coverage_target: *coverage_target,
                 probe_bounded_fit: !*bc_start_only,
@@ -167,7 +199,8 @@ pub fn run(cmd: &BenchCommand) -> Result<()> {
             ipcs,
             seed,
             iterations,
-        } => refine::run(*ipcs, *seed, *iterations),
+            refit_every,
+        } => refine::run(*ipcs, *seed, *iterations, refit_every),
         BenchCommand::Motion {
             mesh,
             cell,

@@ -67,15 +67,28 @@ pub struct TableRun {
     pub times: StageTimes,
 }
 
+/// Which of the four main columns (the paper's three methods and the global one) to run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MainColumns {
+    pub bc: bool,
+    pub ws: bool,
+    pub bo: bool,
+    pub global: bool,
+}
+
 /// Options of the Table I harness.
 #[derive(Clone, Copy, Debug)]
 pub struct TableOptions {
     pub runs: usize,
+    /// The main columns to run (the extra ones have their own options below).
+    pub columns: MainColumns,
     /// Random collision-free configurations for the cell's coverage ceiling (0: skip).
     pub ceiling_samples: usize,
     /// WS with this many configurations as an extra column (0: skip).
     pub ws_many: usize,
     pub bo_iterations: usize,
+    /// BO's GP refit interval (`BoOptions::refit_every`).
+    pub bo_refit_every: usize,
     pub cover_time_limit: f64,
     /// An extra BO column with the partial cover at this target share (e.g. 0.995).
     pub coverage_target: Option<f64>,
@@ -120,6 +133,7 @@ pub fn table_plan(
             probe_bounded_fit: opts.probe_bounded_fit,
             bo: BoOptions {
                 iterations: opts.bo_iterations,
+                refit_every: opts.bo_refit_every,
                 ..Default::default()
             },
             ..Default::default()
@@ -154,16 +168,22 @@ pub fn coverage_ceiling(surface: &Surface, samples: usize, seed: u64) -> Result<
     Ok(ws::refine(&scene, samples, &opts).coverage(&scene.inspectable))
 }
 
-/// The table's columns: the paper's three methods and the global one, then WS with `ws_many`
-/// configurations (if not 0), BO with the partial cover at `coverage_target` (if given) and
-/// the frontier over `frontier` configurations (if not 0).
-pub fn table_methods(ws_many: usize, coverage_target: Option<f64>, frontier: usize) -> Vec<TableMethod> {
-    let mut methods = vec![
-        TableMethod::Bc,
-        TableMethod::Ws,
-        TableMethod::Bo,
-        TableMethod::Global,
+/// The table's columns: those of the paper's three methods and the global one that `columns`
+/// asks for, then WS with `ws_many` configurations (if not 0), BO with the partial cover at
+/// `coverage_target` (if given) and the frontier over `frontier` configurations (if not 0).
+pub fn table_methods(
+    columns: MainColumns,
+    ws_many: usize,
+    coverage_target: Option<f64>,
+    frontier: usize,
+) -> Vec<TableMethod> {
+    let main = [
+        (columns.bc, TableMethod::Bc),
+        (columns.ws, TableMethod::Ws),
+        (columns.bo, TableMethod::Bo),
+        (columns.global, TableMethod::Global),
     ];
+    let mut methods: Vec<TableMethod> = main.iter().filter(|(on, _)| *on).map(|(_, m)| *m).collect();
     if ws_many > 0 {
         methods.push(TableMethod::WsMany(ws_many));
     }
@@ -182,6 +202,8 @@ pub struct Table1 {
     pub runs: Vec<TableRun>,
     pub ceilings: Vec<(String, Option<Coverage>)>,
     pub objects: Vec<(String, usize)>,
+    /// The columns, in the table's order.
+    pub methods: Vec<TableMethod>,
     pub options_runs: usize,
     pub ceiling_samples: usize,
     pub ws_many: usize,
@@ -197,7 +219,12 @@ pub fn table1(
     progress: &dyn Progress,
 ) -> Result<Table1> {
     let t0 = Instant::now();
-    let methods = table_methods(opts.ws_many, opts.coverage_target, opts.frontier);
+    if opts.frontier > 0 && !opts.columns.global {
+        anyhow::bail!(
+            "the frontier column reaches the coverage of the global column's plans: keep `global` in --methods, or leave out --frontier"
+        );
+    }
+    let methods = table_methods(opts.columns, opts.ws_many, opts.coverage_target, opts.frontier);
     let job_list = |frontier: bool| {
         let mut jobs: Vec<(usize, TableMethod, u64)> = Vec::new();
         for o in 0..objects.len() {
@@ -277,6 +304,7 @@ pub fn table1(
         runs,
         ceilings,
         objects: objects.iter().map(|(o, _)| (o.name.clone(), o.ipcs)).collect(),
+        methods,
         options_runs: opts.runs,
         ceiling_samples: opts.ceiling_samples,
         ws_many: opts.ws_many,

@@ -3,7 +3,7 @@
 
 use std::fmt::Write;
 
-use super::table1::{table_methods, Table1, TableMethod, TableRun};
+use super::table1::{Table1, TableMethod, TableRun};
 
 /// The paper's Table I (design §9): per object, (#OFIPs, coverage % by count) for BC, WS, BO —
 /// the published reference the table prints beside ours, not a result of this code.
@@ -70,7 +70,7 @@ pub fn mean_of(t: &Table1, object: &str, method: TableMethod) -> Option<MethodMe
 
 impl Table1 {
     fn methods(&self) -> Vec<TableMethod> {
-        table_methods(self.ws_many, self.coverage_target, self.frontier)
+        self.methods.clone()
     }
 
     /// The table in the paper's layout, ours beside the paper's, as Markdown.
@@ -239,6 +239,12 @@ mod tests {
                 }),
             )],
             objects: vec![("gear".into(), 50)],
+            methods: vec![
+                TableMethod::Bc,
+                TableMethod::Ws,
+                TableMethod::Bo,
+                TableMethod::Global,
+            ],
             options_runs: 2,
             ceiling_samples: 5000,
             ws_many: 0,
@@ -296,5 +302,20 @@ mod tests {
             lines[4]
         );
         assert_eq!(lines[1].split(',').count(), lines[0].split(',').count());
+    }
+
+    #[test]
+    fn a_table_of_some_columns_shows_those_alone() {
+        let mut t = table();
+        t.methods = vec![TableMethod::Bo];
+        let md = t.markdown();
+        assert!(
+            md.contains("| object | #IPCs | cell ceiling | BO | paper BC | paper WS | paper BO |"),
+            "{md}"
+        );
+        assert!(
+            md.contains("| gear | 50 | 99.50 % | 11.0 / 98.00 (97.00) | 18 / 68.11 |"),
+            "{md}"
+        );
     }
 }
