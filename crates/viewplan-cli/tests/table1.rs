@@ -22,15 +22,20 @@ fn example_plan(dir: &Path, example: &str, ipcs: &str, extra: &[&str]) -> serde_
     serde_json::from_slice(&std::fs::read(dir.join("plan.json")).unwrap()).unwrap()
 }
 
+/// `toml` as the manifest `m.toml` in `dir`.
+fn write_manifest(dir: &Path, toml: &str) -> std::path::PathBuf {
+    let manifest = dir.join("m.toml");
+    std::fs::write(&manifest, toml).unwrap();
+    manifest
+}
+
 #[test]
 fn table1_runs_the_columns_asked_for_with_the_bo_options_given() {
     let dir = tempfile::tempdir().unwrap();
-    let manifest = dir.path().join("m.toml");
-    std::fs::write(
-        &manifest,
+    let manifest = write_manifest(
+        dir.path(),
         "[[object]]\nname = \"hirth\"\nexample = \"hirth\"\nipcs = 10\n",
-    )
-    .unwrap();
+    );
     let table_of = |extra: &[&str]| {
         let out = dir.path().join("t1");
         let mut args = vec!["bench", "table1", "--objects", manifest.to_str().unwrap()];
@@ -88,12 +93,10 @@ fn table1_runs_the_columns_asked_for_with_the_bo_options_given() {
 #[test]
 fn table1_harness_equals_separate_plan_runs() {
     let dir = tempfile::tempdir().unwrap();
-    let manifest = dir.path().join("m.toml");
-    std::fs::write(
-        &manifest,
+    let manifest = write_manifest(
+        dir.path(),
         "[[object]]\nname = \"gear\"\nexample = \"gear\"\nipcs = 10\n\n[[object]]\nname = \"box\"\nexample = \"parallelepiped\"\nipcs = 8\n",
-    )
-    .unwrap();
+    );
     let out = dir.path().join("t1");
     let o = viewplan(&[
         "bench",
