@@ -85,7 +85,7 @@ fn table1_runs_the_columns_asked_for_with_the_bo_options_given() {
     let (o, _) = table_of(&["--methods", "bo", "--bo-refit-every", "0"]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        !o.status.success() && err.contains("--bo-refit-every must be at least 1"),
+        !o.status.success() && err.contains("--bo-refit-every (GP refit interval): must be at least 1"),
         "{err}"
     );
 }

@@ -158,9 +158,6 @@ pub fn run(cmd: &BenchCommand) -> Result<()> {
                 bail!("--runs must be at least 1");
             }
             let list = manifest::read_manifest(objects)?;
-            if *bo_refit_every == 0 {
-                bail!("--bo-refit-every must be at least 1 (1 refits the GP at every step), got 0");
-            }
             let opts = table1::TableOptions {
                 runs: *runs,
                 columns: table1::MainColumns {

@@ -47,13 +47,13 @@ pub fn run(ipcs: usize, seed: u64, iterations: usize, refit_every: &[usize]) -> 
         // A scene of its own for each run: the clear cones one run proves would otherwise
         // spare the next its proofs.
         let checked = check_candidates(inputs(), &options_with(k))?;
-        report(&checked, &options_with(k).refine, iterations, k);
+        report(&checked, &options_with(k).refine);
     }
     Ok(())
 }
 
 /// One refinement of `checked`'s unreachable candidates with `opts`, and its figures.
-fn report(checked: &CheckedCandidates, opts: &RefineOptions, iterations: usize, refit_every: usize) {
+fn report(checked: &CheckedCandidates, opts: &RefineOptions) {
     let scene = &checked.scene;
     let r = refine(scene, &checked.set, opts, &|| {});
     let n = r.refined.len().max(1) as f64;
@@ -64,8 +64,8 @@ fn report(checked: &CheckedCandidates, opts: &RefineOptions, iterations: usize, 
         scene.surface.face_count(),
         checked.candidates.len(),
         r.refined.len(),
-        iterations,
-        refit_every,
+        opts.bo.iterations,
+        opts.bo.refit_every,
         rayon::current_num_threads()
     );
     println!("total:                 {:.3} s", r.seconds);

@@ -108,6 +108,23 @@ pub fn table_plan(
     opts: &TableOptions,
     frontier_target: Option<f64>,
 ) -> Result<Plan> {
+    let inputs = PlanInputs {
+        surface: surface.clone(),
+        sensor: Sensor::default(),
+        cell: Cell::default_stage(),
+    };
+    let options = plan_options(ipcs, method, seed, opts, frontier_target);
+    Ok(run(inputs, &options, &Quiet)?)
+}
+
+/// The options of one run of the table: `viewplan plan`'s, with these settings.
+fn plan_options(
+    ipcs: usize,
+    method: TableMethod,
+    seed: u64,
+    opts: &TableOptions,
+    frontier_target: Option<f64>,
+) -> PlanOptions {
     let (m, ws_count) = match method {
         TableMethod::Bc => (Method::Bc, None),
         TableMethod::Ws => (Method::Ws, None),
@@ -117,12 +134,7 @@ pub fn table_plan(
         TableMethod::WsMany(n) => (Method::Ws, Some(n)),
         TableMethod::BoTarget(_) => (Method::Bo, None),
     };
-    let inputs = PlanInputs {
-        surface: surface.clone(),
-        sensor: Sensor::default(),
-        cell: Cell::default_stage(),
-    };
-    let options = PlanOptions {
+    PlanOptions {
         ipcs,
         seed,
         standoff: None,
@@ -151,8 +163,7 @@ pub fn table_plan(
         reachable: None,
         global: Default::default(),
         execution: Default::default(),
-    };
-    Ok(run(inputs, &options, &Quiet)?)
+    }
 }
 
 /// The cell's coverage ceiling: union coverage of `samples` random collision-free
@@ -225,6 +236,12 @@ pub fn table1(
         );
     }
     let methods = table_methods(opts.columns, opts.ws_many, opts.coverage_target, opts.frontier);
+    // Every run's options checked before any run starts, as `plan` checks its own.
+    for (obj, _) in objects {
+        for &m in &methods {
+            plan_options(obj.ipcs, m, 0, opts, None).validate(&Sensor::default())?;
+        }
+    }
     let job_list = |frontier: bool| {
         let mut jobs: Vec<(usize, TableMethod, u64)> = Vec::new();
         for o in 0..objects.len() {
