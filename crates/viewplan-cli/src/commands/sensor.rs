@@ -3,7 +3,7 @@
 
 use anyhow::{bail, Result};
 use clap::Subcommand;
-use viewplan::sensor::{preset, PRESETS};
+use viewplan::sensor::{preset, preset_names, PRESETS};
 
 #[derive(Subcommand)]
 pub enum SensorCommand {
@@ -28,11 +28,7 @@ pub fn run(cmd: &SensorCommand) -> Result<()> {
         }
         SensorCommand::Show { name, toml } => {
             let Some(p) = preset(name) else {
-                let names: Vec<&str> = PRESETS.iter().map(|p| p.name).collect();
-                bail!(
-                    "no built-in sensor `{name}`: the presets are {}",
-                    names.join(", ")
-                );
+                bail!("no built-in sensor `{name}`: the presets are {}", preset_names());
             };
             if *toml {
                 print!("{}", p.to_toml());

@@ -28,12 +28,11 @@ impl Sensor {
             }
         }
         if !path.exists() && !text.contains(['/', '.']) {
-            let names: Vec<&str> = super::PRESETS.iter().map(|p| p.name).collect();
             return Err(SensorError {
                 file: text.to_string(),
                 problem: SensorProblem::Unreadable(format!(
                     "no such file, and no built-in sensor of that name: the presets are {} (`viewplan sensor list`)",
-                    names.join(", ")
+                    super::preset_names()
                 )),
             });
         }

@@ -8,7 +8,7 @@
 mod file;
 mod presets;
 
-pub use presets::{preset, ProjectorValues, SensorPreset, PRESETS};
+pub use presets::{preset, preset_names, ProjectorValues, SensorPreset, PRESETS};
 
 use nalgebra::{Translation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};

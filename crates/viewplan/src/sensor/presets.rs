@@ -60,6 +60,11 @@ pub fn preset(name: &str) -> Option<&'static SensorPreset> {
     PRESETS.iter().find(|p| p.name == name)
 }
 
+/// The presets' names, comma-separated, for messages that list them.
+pub fn preset_names() -> String {
+    PRESETS.iter().map(|p| p.name).collect::<Vec<_>>().join(", ")
+}
+
 impl SensorPreset {
     pub fn sensor(&self) -> Sensor {
         Sensor {
