@@ -1,4 +1,4 @@
-//! Greedy set cover, the ILP's warm start, comparison and fallback (design §7): repeatedly take
+//! Greedy set cover, the ILP's comparison and fallback (design §7): repeatedly take
 //! the pose that adds the most uncovered row weight, the lowest index on ties.
 
 use crate::bitset::BitSet;

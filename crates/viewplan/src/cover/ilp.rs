@@ -9,35 +9,43 @@ use highs::{ColProblem, HighsModelStatus, Model, RowProblem, Sense, SolvedModel}
 
 use crate::bitset::BitSet;
 
-/// How to solve: the ILP or its LP relaxation, a warm start (the chosen poses of a cover) and
-/// a time limit in seconds from when the `Solve` is made. Building a model of 70 000 rows
-/// takes seconds, so HiGHS gets what is left of the limit when it starts, not the whole
-/// limit again (the 20 000-pose rabbit's cover overran its 150 s limit by 5.5 s).
+/// How to solve: the ILP or its LP relaxation, and a time limit in seconds from when the
+/// `Solve` is made. Building a model of 70 000 rows takes seconds, so HiGHS gets what is left
+/// of the limit when it starts, not the whole limit again (the 20 000-pose rabbit's cover
+/// overran its 150 s limit by 5.5 s).
+///
+/// No ILP is given a start solution. Given greedy's cover as a MIP start, HiGHS 1.16 returned
+/// it unchanged and called it optimal when its presolve had dropped columns the start used
+/// ("MIP start solution is feasible in the reduced space"): on 200 of the rabbit's rows, the
+/// greedy start's 15 poses came back as the optimum, with an objective of 12 below the LP's
+/// 12.125, where the same model without a start gave 13; on 24 of the 200 inspection-like
+/// covers of the test `covers_of_caps_are_optimal_against_exhaustive_search` in `cover`,
+/// greedy's cover, one or two poses above the optimum. The price is paid by covers stopped at
+/// their time limit: on the rabbit's WS-1000 covers (about 7 600 rows × 1 000 poses, 28 s)
+/// HiGHS ended at 18 poses with and without the start for seed 0, at 19 without against 18
+/// with for seed 1. The caller keeps greedy's cover where such an ILP has a worse one.
 #[derive(Clone, Copy)]
-pub struct Solve<'a> {
+pub struct Solve {
     pub integer: bool,
-    pub warm: Option<&'a [usize]>,
     deadline: Instant,
     /// The time limit asked for, seconds.
     limit: f64,
 }
 
-impl<'a> Solve<'a> {
+impl Solve {
     /// The LP relaxation, for the bound.
     pub fn lp(time_limit: f64) -> Self {
         Solve {
             integer: false,
-            warm: None,
             deadline: deadline_in(time_limit),
             limit: time_limit,
         }
     }
 
-    /// The ILP, warm-started from a cover.
-    pub fn ilp(warm: &'a [usize], time_limit: f64) -> Self {
+    /// The ILP.
+    pub fn ilp(time_limit: f64) -> Self {
         Solve {
             integer: true,
-            warm: Some(warm),
             deadline: deadline_in(time_limit),
             limit: time_limit,
         }
@@ -95,14 +103,14 @@ fn configure(model: &mut Model, time_limit: f64) {
     model.set_option("mip_rel_gap", 0.0);
 }
 
-/// Solves `model` as `how` says (warm-started from `warm`, one value per column, if given); its first `poses` columns are the `x_j`. An LP counts only when optimal; an ILP
-/// also when stopped at the time limit with a solution.
-fn solve(mut model: Model, poses: usize, how: &Solve, warm: Option<&[f64]>) -> Option<IlpOutcome> {
+/// Solves `model` as `how` says; its first `poses` columns are the `x_j`. An LP counts only
+/// when optimal; an ILP also when stopped at the time limit with a solution. An ILP HiGHS
+/// calls optimal counts as optimal only when its objective is the number of poses it chose
+/// (`Σ x_j`, the objective of both covers): the check that caught the start-solution fault
+/// described at [`Solve`].
+fn solve(mut model: Model, poses: usize, how: &Solve) -> Option<IlpOutcome> {
     let integer = how.integer;
     configure(&mut model, how.seconds_left());
-    if let Some(w) = warm {
-        let _ = model.try_set_solution(Some(w), None, None, None);
-    }
     let solved: SolvedModel = model.try_solve().ok()?;
     let status = solved.status();
     let optimal = status == HighsModelStatus::Optimal;
@@ -117,12 +125,17 @@ fn solve(mut model: Model, poses: usize, how: &Solve, warm: Option<&[f64]>) -> O
         solution.dual_rows().to_vec()
     };
     let chosen: Vec<usize> = (0..poses).filter(|&p| cols[p] > 0.5).collect();
+    let consistent = !integer || (solved.objective_value() - chosen.len() as f64).abs() < 0.5;
+    let optimal = optimal && consistent;
     let dual_bound = if !integer {
         solved.objective_value()
     } else if optimal {
         chosen.len() as f64
-    } else {
+    } else if consistent {
         solved.double_info_value(c"mip_dual_bound").unwrap_or(0.0)
+    } else {
+        // A solve whose objective is not its solution's: no bound of it is trusted.
+        0.0
     };
     Some(IlpOutcome {
         chosen,
@@ -133,7 +146,7 @@ fn solve(mut model: Model, poses: usize, how: &Solve, warm: Option<&[f64]>) -> O
     })
 }
 
-/// The full cover of `rows` by `poses` poses: the ILP (warm-started from `warm`) or its LP.
+/// The full cover of `rows` by `poses` poses: the ILP or its LP.
 pub fn full_cover(rows: &[BitSet], poses: usize, how: Solve) -> Option<IlpOutcome> {
     // Built column by column: pose j's column holds a 1 in each row it sees.
     let mut pb = ColProblem::new();
@@ -151,14 +164,7 @@ pub fn full_cover(rows: &[BitSet], poses: usize, how: Solve) -> Option<IlpOutcom
             pb.add_column(1.0, 0.0..=1.0, factors);
         }
     }
-    let warm: Option<Vec<f64>> = how.warm.map(|w| {
-        let mut cols = vec![0.0; poses];
-        for &p in w {
-            cols[p] = 1.0;
-        }
-        cols
-    });
-    solve(pb.optimise(Sense::Minimise), poses, &how, warm.as_deref())
+    solve(pb.optimise(Sense::Minimise), poses, &how)
 }
 
 /// A row seen by at least this many poses is left out of the partial cover's model until a
@@ -255,19 +261,7 @@ fn partial_cover_of_rows(
         required as f64..,
         y.iter().zip(weights).map(|(c, w)| (*c, *w as f64)),
     );
-    let warm: Option<Vec<f64>> = how.warm.map(|w| {
-        let mut cols = vec![0.0; poses + rows.len()];
-        for &p in w {
-            cols[p] = 1.0;
-        }
-        for (r, row) in rows.iter().enumerate() {
-            if w.iter().any(|&p| row.get(p)) {
-                cols[poses + r] = 1.0;
-            }
-        }
-        cols
-    });
-    solve(pb.optimise(Sense::Minimise), poses, &how, warm.as_deref())
+    solve(pb.optimise(Sense::Minimise), poses, &how)
 }
 
 #[cfg(test)]
@@ -279,12 +273,12 @@ mod tests {
         // 4 % early for a 100 s limit, 5 s at most for long ones, never below 0.1 s.
         let left = Solve::lp(100.0).seconds_left();
         assert!(left <= 96.0 && left > 95.9, "{left}");
-        let left = Solve::ilp(&[], 1000.0).seconds_left();
+        let left = Solve::ilp(1000.0).seconds_left();
         assert!(left <= 995.0 && left > 994.9, "{left}");
         // Short limits: a quarter early, 2.5 s at most.
-        let left = Solve::ilp(&[], 8.0).seconds_left();
+        let left = Solve::ilp(8.0).seconds_left();
         assert!(left <= 6.0 && left > 5.9, "{left}");
-        let left = Solve::ilp(&[], 20.0).seconds_left();
+        let left = Solve::ilp(20.0).seconds_left();
         assert!(left <= 17.5 && left > 17.4, "{left}");
         assert_eq!(Solve::lp(0.05).seconds_left(), 0.1);
     }

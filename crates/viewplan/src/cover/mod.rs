@@ -1,7 +1,7 @@
 //! Set cover (design §7): the fewest poses such that every inspectable face that some pose
 //! sees is seen by a chosen pose — solved exactly as an integer linear program by HiGHS
-//! ([`ilp`]), with the LP bound and the optimality gap reported, and [`greedy`] as warm start,
-//! comparison and fallback. Before the solver sees it the model is reduced ([`reduce`]).
+//! ([`ilp`]), with the LP bound and the optimality gap reported, and [`greedy`] as comparison
+//! and fallback (not as a start: see [`ilp::Solve`]). Before the solver sees it the model is reduced ([`reduce`]).
 //! Faces no pose sees are listed, not silently dropped. A partial cover — the fewest poses
 //! reaching a share of the inspectable faces — is the opt-in alternative.
 
@@ -239,7 +239,7 @@ fn solve_full(unique: Vec<BitSet>, model: Model, opts: &CoverOptions) -> CoverSo
     let remaining = seconds_left(opts.time_limit, t0);
     let exact = opts
         .exact
-        .then(|| ilp::full_cover(&reduced, n, ilp::Solve::ilp(&greedy_cover, remaining)))
+        .then(|| ilp::full_cover(&reduced, n, ilp::Solve::ilp(remaining)))
         .flatten()
         .filter(|o| !o.chosen.is_empty() && covers(&reduced, &o.chosen));
     finish(sol, exact, greedy_cover, opts.exact, t0)
@@ -278,15 +278,7 @@ fn solve_partial(
     };
     let exact = opts
         .exact
-        .then(|| {
-            ilp::partial_cover(
-                unique,
-                weights,
-                required,
-                n,
-                ilp::Solve::ilp(&greedy_cover, remaining()),
-            )
-        })
+        .then(|| ilp::partial_cover(unique, weights, required, n, ilp::Solve::ilp(remaining())))
         .flatten()
         .filter(|o| weight_of(&o.chosen) >= required);
     finish(sol, exact, greedy_cover, opts.exact, t0)
@@ -301,8 +293,9 @@ pub(super) fn seconds_left(limit: f64, t0: Instant) -> f64 {
     (limit - t0.elapsed().as_secs_f64()).max(0.0)
 }
 
-/// Takes the ILP's cover where there is one (else greedy's), sorts the covers, computes the
-/// gap against the (integer-rounded) lower bound, stamps the time.
+/// Takes the ILP's cover where there is one (else greedy's, and greedy's too where an ILP
+/// stopped by its time limit has found a larger one), sorts the covers, computes the gap
+/// against the (integer-rounded) lower bound, stamps the time.
 fn finish(
     mut sol: CoverSolution,
     exact: Option<ilp::IlpOutcome>,
@@ -323,7 +316,11 @@ fn finish(
             } else {
                 o.dual_bound.max(sol.lp_bound)
             };
-            sol.chosen = o.chosen;
+            sol.chosen = if !o.optimal && greedy_cover.len() < o.chosen.len() {
+                greedy_cover.clone()
+            } else {
+                o.chosen
+            };
         }
         None => {
             sol.chosen = greedy_cover.clone();
@@ -426,6 +423,93 @@ mod tests {
             assert!(covers(&rows, &sol.greedy));
             assert_eq!(sol.gap, 0.0);
         }
+    }
+
+    /// The fewest poses covering every row (`rows[r]`: the mask of the poses that see row
+    /// `r`) beyond the `chosen` ones (`count` of them), if fewer than `bound`; else `bound`.
+    /// Exhaustive: branches on the poses of an uncovered row seen by the fewest, pruned by
+    /// the rows no two of which share a pose (each needs a pose of its own).
+    fn fewest_poses(rows: &[u64], chosen: u64, count: usize, bound: usize) -> usize {
+        let open: Vec<u64> = rows.iter().copied().filter(|r| r & chosen == 0).collect();
+        let Some(&rarest) = open.iter().min_by_key(|r| r.count_ones()) else {
+            return count.min(bound);
+        };
+        let (mut apart, mut used) = (0, 0u64);
+        for r in &open {
+            if r & used == 0 {
+                apart += 1;
+                used |= r;
+            }
+        }
+        if count + apart >= bound {
+            return bound;
+        }
+        let mut best = bound;
+        let mut poses = rarest;
+        while poses != 0 {
+            let p = poses & poses.wrapping_neg();
+            poses &= poses - 1;
+            best = fewest_poses(&open, chosen | p, count + 1, best);
+        }
+        best
+    }
+
+    /// Covers shaped like inspection's: faces spread over a sphere, each pose seeing a cap of
+    /// them (of random size, a face in it missed now and then), 30–40 poses, solved by `solve`
+    /// and by exhaustive search. Given greedy's cover as its start, HiGHS returned that cover as
+    /// optimal where it was not — on 24 of these 200 (`ilp::Solve`).
+    #[test]
+    fn covers_of_caps_are_optimal_against_exhaustive_search() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);
+        let mut unit = || loop {
+            let v = nalgebra::Vector3::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            );
+            if v.norm() > 0.1 && v.norm() < 1.0 {
+                break v.normalize();
+            }
+        };
+        let mut cases = Vec::new();
+        for _ in 0..200 {
+            let faces: Vec<_> = (0..150).map(|_| unit()).collect();
+            let axes: Vec<_> = (0..40).map(|_| unit()).collect();
+            cases.push((faces, axes));
+        }
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let mut greedy_off = 0;
+        for (trial, (faces, axes)) in cases.iter().enumerate() {
+            let n = axes.len() - rng.random_range(0..10);
+            let cols: Vec<BitSet> = axes[..n]
+                .iter()
+                .map(|a| {
+                    let cap = rng.random_range(0.3..0.8);
+                    let mut c = BitSet::new(faces.len());
+                    for (f, p) in faces.iter().enumerate() {
+                        if p.dot(a) > cap && rng.random_bool(0.95) {
+                            c.set(f);
+                        }
+                    }
+                    c
+                })
+                .collect();
+            let m = VisibilityMatrix::from_columns(faces.len(), cols);
+            let seen = m.union_all();
+            let sol = solve(
+                &m,
+                &BitSet::from_fn(faces.len(), |_| true),
+                &CoverOptions::default(),
+            );
+            let rows = rows_of(&m, &seen.ones().collect::<Vec<_>>());
+            let row_masks: Vec<u64> = rows.iter().map(|r| r.ones().map(|p| 1u64 << p).sum()).collect();
+            let best = fewest_poses(&row_masks, 0, 0, sol.greedy.len());
+            assert_eq!(sol.status, CoverStatus::Optimal, "trial {trial}");
+            assert_eq!(sol.chosen.len(), best, "trial {trial}: ILP vs exhaustive search");
+            assert!(covers(&rows, &sol.chosen), "trial {trial}");
+            greedy_off += usize::from(sol.greedy.len() > best);
+        }
+        assert!(greedy_off > 10, "greedy misses the optimum often: {greedy_off}");
     }
 
     #[test]

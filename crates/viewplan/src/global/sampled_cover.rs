@@ -104,9 +104,9 @@ fn complete_greedily(
 
 /// The exact partial cover over the poses `active` of `pool`, with its indices mapped back
 /// to the pool. (Not warm-started from the start cover: with that incumbent HiGHS 1.x
-/// reported it optimal on the built-in gear although a cover of 25 exists against its 29;
-/// from greedy's it finds the 25.) One model over `active`, never sifted: column generation
-/// has already priced the pool.
+/// reported it optimal on the built-in gear although a cover of 25 exists against its 29 —
+/// the start-solution fault of `cover::ilp::Solve`, for which no ILP gets a start now.) One
+/// model over `active`, never sifted: column generation has already priced the pool.
 fn cover_over(
     pool: &PosePool,
     active: &[usize],
