@@ -1,8 +1,8 @@
 //! Set cover (design §7): the fewest poses such that every inspectable face that some pose
 //! sees is seen by a chosen pose — solved exactly as an integer linear program by HiGHS
 //! ([`ilp`]), with the LP bound and the optimality gap reported, and [`greedy`] as comparison
-//! and fallback (not as a start: see [`ilp::Solve`]). Before the solver sees it the model is reduced ([`reduce`]).
-//! Faces no pose sees are listed, not silently dropped. A partial cover — the fewest poses
+//! and fallback (not as a start: see [`ilp::Solve`]). Before the solver sees it the model is
+//! reduced ([`reduce`]). Faces no pose sees are listed, not silently dropped. A partial cover — the fewest poses
 //! reaching a share of the inspectable faces — is the opt-in alternative.
 
 pub mod face_prices;
