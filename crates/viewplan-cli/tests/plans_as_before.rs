@@ -9,7 +9,10 @@
 //! fifth step (`--bo-refit-every 1` keeps the plans of before, see
 //! `gear-example-refit-every-step`), and again when the ILP stopped getting greedy's cover as
 //! its start (HiGHS had returned that start as "optimal": the hirth's plan had 12 poses for
-//! an optimum of 11 and the rabbit's 18 for 17, each at the same coverage). To re-record after a change that is meant to alter plans, run
+//! an optimum of 11 and the rabbit's 18 for 17, each at the same coverage), and again when
+//! the full cover's ILP came to be solved by row generation (the bracket's and the
+//! parallelepiped's plans chose other optimal covers: 16 and 4 poses as before, at the same
+//! coverage). To re-record after a change that is meant to alter plans, run
 //! `VIEWPLAN_RECORD_PLANS=1 cargo test --release --test plans_as_before -- --include-ignored`
 //! and say why in the commit.
 

@@ -20,16 +20,24 @@ use crate::bitset::BitSet;
 /// greedy start's 15 poses came back as the optimum, with an objective of 12 below the LP's
 /// 12.125, where the same model without a start gave 13; on 24 of the 200 inspection-like
 /// covers of the test `covers_of_caps_are_optimal_against_exhaustive_search` in `cover`,
-/// greedy's cover, one or two poses above the optimum. The price is paid by covers stopped at
-/// their time limit: on the rabbit's WS-1000 covers (about 7 600 rows × 1 000 poses, 28 s)
-/// HiGHS ended at 18 poses with and without the start for seed 0, at 19 without against 18
-/// with for seed 1. The caller keeps greedy's cover where such an ILP has a worse one.
+/// greedy's cover, one or two poses above the optimum. What a start was for — pruning by a
+/// cover already known — the cutoff of [`Solve::fewer_than`] gives safely; the caller keeps
+/// greedy's cover where an ILP stopped by its time limit has a worse one.
+///
+/// An ILP may also be asked only for covers of fewer poses than a cover already known
+/// ([`Solve::fewer_than`]): HiGHS's `objective_bound`, a cutoff that prunes like an incumbent
+/// without being one, so the start-solution fault cannot arise.
 #[derive(Clone, Copy)]
 pub struct Solve {
     pub integer: bool,
     deadline: Instant,
     /// The time limit asked for, seconds.
     limit: f64,
+    /// Only covers of fewer poses than this are sought (`None`: any).
+    fewer_than: Option<usize>,
+    /// No cover has fewer poses than this (proven by the caller): HiGHS stops at the first
+    /// cover of this size.
+    at_least: usize,
 }
 
 impl Solve {
@@ -39,6 +47,8 @@ impl Solve {
             integer: false,
             deadline: deadline_in(time_limit),
             limit: time_limit,
+            fewer_than: None,
+            at_least: 0,
         }
     }
 
@@ -46,8 +56,19 @@ impl Solve {
     pub fn ilp(time_limit: f64) -> Self {
         Solve {
             integer: true,
-            deadline: deadline_in(time_limit),
-            limit: time_limit,
+            ..Solve::lp(time_limit)
+        }
+    }
+
+    /// The ILP for covers of fewer than `known` poses, given that none has fewer than
+    /// `at_least` (a bound the caller has proven: HiGHS stops at the first cover that meets it
+    /// and that cover counts as optimal). Same deadline as `self`.
+    pub fn fewer_than(self, known: usize, at_least: usize) -> Self {
+        Solve {
+            integer: true,
+            fewer_than: Some(known),
+            at_least,
+            ..self
         }
     }
 
@@ -93,14 +114,31 @@ pub struct IlpOutcome {
     pub row_duals: Vec<f64>,
 }
 
+/// What a search for covers of fewer poses than a known one ([`Solve::fewer_than`]) ended with.
+pub enum Search {
+    /// A solution (a cover of fewer poses than the known one, or any for a search without
+    /// a cutoff).
+    Found(IlpOutcome),
+    /// Proven: no cover has fewer poses than the known one.
+    NoneFewer,
+}
+
 /// The options every HiGHS solve here uses: quiet, one thread and a fixed seed (the same
-/// cover every run), proven optimality, and the given time limit.
-fn configure(model: &mut Model, time_limit: f64) {
+/// cover every run), proven optimality, the given time limit, and the cutoff and target of
+/// [`Solve::fewer_than`]. Objectives are whole numbers of poses, so half a pose apart from the
+/// cutoff and the target is far outside HiGHS's tolerances.
+fn configure(model: &mut Model, time_limit: f64, how: &Solve) {
     model.make_quiet();
     model.set_option("time_limit", time_limit);
     model.set_option("threads", 1);
     model.set_option("random_seed", 0);
     model.set_option("mip_rel_gap", 0.0);
+    if let Some(known) = how.fewer_than {
+        model.set_option("objective_bound", known as f64 - 0.5);
+        if how.at_least > 0 {
+            model.set_option("objective_target", how.at_least as f64 + 0.5);
+        }
+    }
 }
 
 /// Solves `model` as `how` says; its first `poses` columns are the `x_j`. An LP counts only
@@ -108,13 +146,33 @@ fn configure(model: &mut Model, time_limit: f64) {
 /// calls optimal counts as optimal only when its objective is the number of poses it chose
 /// (`Σ x_j`, the objective of both covers): the check that caught the start-solution fault
 /// described at [`Solve`].
-fn solve(mut model: Model, poses: usize, how: &Solve) -> Option<IlpOutcome> {
+fn solve(model: Model, poses: usize, how: &Solve) -> Option<IlpOutcome> {
+    match search(model, poses, how)? {
+        Search::Found(outcome) => Some(outcome),
+        Search::NoneFewer => None,
+    }
+}
+
+/// [`solve`] with the cutoff of [`Solve::fewer_than`]: a solve HiGHS ends without a solution
+/// under the cutoff (infeasible, stopped at the bound, or "optimal" at a solution it found
+/// above the cutoff, which it keeps without searching near it) proves that there is none.
+fn search(mut model: Model, poses: usize, how: &Solve) -> Option<Search> {
     let integer = how.integer;
-    configure(&mut model, how.seconds_left());
+    configure(&mut model, how.seconds_left(), how);
     let solved: SolvedModel = model.try_solve().ok()?;
     let status = solved.status();
+    let cutoff = how.fewer_than;
+    if cutoff.is_some()
+        && matches!(
+            status,
+            HighsModelStatus::Infeasible | HighsModelStatus::ObjectiveBound
+        )
+    {
+        return Some(Search::NoneFewer);
+    }
+    let reached_target = cutoff.is_some() && status == HighsModelStatus::ObjectiveTarget;
     let optimal = status == HighsModelStatus::Optimal;
-    if !(optimal || (integer && status == HighsModelStatus::ReachedTimeLimit)) {
+    if !(optimal || reached_target || (integer && status == HighsModelStatus::ReachedTimeLimit)) {
         return None;
     }
     let solution = solved.get_solution();
@@ -126,28 +184,49 @@ fn solve(mut model: Model, poses: usize, how: &Solve) -> Option<IlpOutcome> {
     };
     let chosen: Vec<usize> = (0..poses).filter(|&p| cols[p] > 0.5).collect();
     let consistent = !integer || (solved.objective_value() - chosen.len() as f64).abs() < 0.5;
-    let optimal = optimal && consistent;
+    if let Some(known) = cutoff {
+        if consistent && chosen.len() >= known {
+            if optimal {
+                return Some(Search::NoneFewer);
+            }
+            // Stopped by the time limit with nothing under the cutoff.
+            return None;
+        }
+    }
+    // A cover meeting the caller's proven lower bound is optimal.
+    let optimal = (optimal || (reached_target && chosen.len() <= how.at_least)) && consistent;
     let dual_bound = if !integer {
         solved.objective_value()
     } else if optimal {
         chosen.len() as f64
     } else if consistent {
-        solved.double_info_value(c"mip_dual_bound").unwrap_or(0.0)
+        // Under a cutoff HiGHS bounds only the covers below it; the known cover bounds the rest.
+        let dual = solved.double_info_value(c"mip_dual_bound").unwrap_or(0.0);
+        cutoff.map_or(dual, |known| dual.min(known as f64))
     } else {
         // A solve whose objective is not its solution's: no bound of it is trusted.
         0.0
     };
-    Some(IlpOutcome {
+    Some(Search::Found(IlpOutcome {
         chosen,
         optimal,
         dual_bound,
         x: cols[..poses].to_vec(),
         row_duals,
-    })
+    }))
 }
 
 /// The full cover of `rows` by `poses` poses: the ILP or its LP.
 pub fn full_cover(rows: &[BitSet], poses: usize, how: Solve) -> Option<IlpOutcome> {
+    solve(full_cover_model(rows, poses, &how), poses, &how)
+}
+
+/// The full cover's ILP with the cutoff of [`Solve::fewer_than`].
+pub fn full_cover_search(rows: &[BitSet], poses: usize, how: Solve) -> Option<Search> {
+    search(full_cover_model(rows, poses, &how), poses, &how)
+}
+
+fn full_cover_model(rows: &[BitSet], poses: usize, how: &Solve) -> Model {
     // Built column by column: pose j's column holds a 1 in each row it sees.
     let mut pb = ColProblem::new();
     let row_ids: Vec<_> = rows.iter().map(|_| pb.add_row(1.0..)).collect();
@@ -164,7 +243,7 @@ pub fn full_cover(rows: &[BitSet], poses: usize, how: Solve) -> Option<IlpOutcom
             pb.add_column(1.0, 0.0..=1.0, factors);
         }
     }
-    solve(pb.optimise(Sense::Minimise), poses, &how)
+    pb.optimise(Sense::Minimise)
 }
 
 /// A row seen by at least this many poses is left out of the partial cover's model until a

@@ -2,14 +2,17 @@
 //! sees is seen by a chosen pose — solved exactly as an integer linear program by HiGHS
 //! ([`ilp`]), with the LP bound and the optimality gap reported, and [`greedy`] as comparison
 //! and fallback (not as a start: see [`ilp::Solve`]). Before the solver sees it the model is
-//! reduced ([`reduce`]). Faces no pose sees are listed, not silently dropped. A partial cover — the fewest poses
-//! reaching a share of the inspectable faces — is the opt-in alternative.
+//! reduced ([`reduce`]), and the full cover's ILP is solved by row generation
+//! ([`row_generation`]). Faces no pose sees are listed, not silently dropped. A partial
+//! cover — the fewest poses reaching a share of the inspectable faces — is the opt-in
+//! alternative.
 
 pub mod face_prices;
 pub mod greedy;
 pub mod ilp;
 pub mod reduce;
 pub mod restricted_master;
+pub mod row_generation;
 pub mod sifting;
 
 use std::time::Instant;
@@ -236,13 +239,21 @@ fn solve_full(unique: Vec<BitSet>, model: Model, opts: &CoverOptions) -> CoverSo
     sol.lp_bound = ilp::full_cover(&reduced, n, ilp::Solve::lp(seconds_left(opts.time_limit, t0)))
         .map(|o| o.dual_bound)
         .unwrap_or(0.0);
-    let remaining = seconds_left(opts.time_limit, t0);
-    let exact = opts
-        .exact
-        .then(|| ilp::full_cover(&reduced, n, ilp::Solve::ilp(remaining)))
-        .flatten()
-        .filter(|o| !o.chosen.is_empty() && covers(&reduced, &o.chosen));
-    finish(sol, exact, greedy_cover, opts.exact, t0)
+    let exact = opts.exact.then(|| {
+        // The LP's optimum rounded up bounds every cover from below.
+        let at_least = (sol.lp_bound - 1e-6).ceil().max(0.0) as usize;
+        let how = ilp::Solve::ilp(seconds_left(opts.time_limit, t0));
+        let generated = row_generation::full_cover(&reduced, n, greedy_cover.clone(), at_least, how);
+        // No round solved and nothing proven: the greedy fallback.
+        (generated.optimal || generated.solved_rounds > 0).then(|| ilp::IlpOutcome {
+            optimal: generated.optimal,
+            dual_bound: generated.lower_bound as f64,
+            x: Vec::new(),
+            row_duals: Vec::new(),
+            chosen: generated.chosen,
+        })
+    });
+    finish(sol, exact.flatten(), greedy_cover, opts.exact, t0)
 }
 
 /// The fewest poses whose merged rows (weighted by the faces they stand for) reach
@@ -351,6 +362,7 @@ pub(crate) fn gap(chosen: usize, bound: f64) -> f64 {
     }
 }
 
+#[cfg(test)]
 fn covers(rows: &[BitSet], chosen: &[usize]) -> bool {
     rows.iter().all(|r| chosen.iter().any(|&p| r.get(p)))
 }
@@ -454,12 +466,9 @@ mod tests {
         best
     }
 
-    /// Covers shaped like inspection's: faces spread over a sphere, each pose seeing a cap of
-    /// them (of random size, a face in it missed now and then), 30–40 poses, solved by `solve`
-    /// and by exhaustive search. Given greedy's cover as its start, HiGHS returned that cover as
-    /// optimal where it was not — on 24 of these 200 (`ilp::Solve`).
-    #[test]
-    fn covers_of_caps_are_optimal_against_exhaustive_search() {
+    /// `count` covers shaped like inspection's: 150 faces spread over a sphere, each of 30–40
+    /// poses seeing a cap of them (of random size, a face in it missed now and then).
+    pub(super) fn cap_covers(count: usize) -> Vec<VisibilityMatrix> {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);
         let mut unit = || loop {
             let v = nalgebra::Vector3::new(
@@ -472,38 +481,53 @@ mod tests {
             }
         };
         let mut cases = Vec::new();
-        for _ in 0..200 {
+        for _ in 0..count {
             let faces: Vec<_> = (0..150).map(|_| unit()).collect();
             let axes: Vec<_> = (0..40).map(|_| unit()).collect();
             cases.push((faces, axes));
         }
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
-        let mut greedy_off = 0;
-        for (trial, (faces, axes)) in cases.iter().enumerate() {
-            let n = axes.len() - rng.random_range(0..10);
-            let cols: Vec<BitSet> = axes[..n]
-                .iter()
-                .map(|a| {
-                    let cap = rng.random_range(0.3..0.8);
-                    let mut c = BitSet::new(faces.len());
-                    for (f, p) in faces.iter().enumerate() {
-                        if p.dot(a) > cap && rng.random_bool(0.95) {
-                            c.set(f);
+        cases
+            .iter()
+            .map(|(faces, axes)| {
+                let n = axes.len() - rng.random_range(0..10);
+                let cols: Vec<BitSet> = axes[..n]
+                    .iter()
+                    .map(|a| {
+                        let cap = rng.random_range(0.3..0.8);
+                        let mut c = BitSet::new(faces.len());
+                        for (f, p) in faces.iter().enumerate() {
+                            if p.dot(a) > cap && rng.random_bool(0.95) {
+                                c.set(f);
+                            }
                         }
-                    }
-                    c
-                })
-                .collect();
-            let m = VisibilityMatrix::from_columns(faces.len(), cols);
-            let seen = m.union_all();
-            let sol = solve(
-                &m,
-                &BitSet::from_fn(faces.len(), |_| true),
-                &CoverOptions::default(),
-            );
-            let rows = rows_of(&m, &seen.ones().collect::<Vec<_>>());
-            let row_masks: Vec<u64> = rows.iter().map(|r| r.ones().map(|p| 1u64 << p).sum()).collect();
-            let best = fewest_poses(&row_masks, 0, 0, sol.greedy.len());
+                        c
+                    })
+                    .collect();
+                VisibilityMatrix::from_columns(faces.len(), cols)
+            })
+            .collect()
+    }
+
+    /// The rows (faces some pose sees) of `m` and the fewest poses covering them, by
+    /// exhaustive search.
+    pub(super) fn rows_and_optimum(m: &VisibilityMatrix) -> (Vec<BitSet>, usize) {
+        let rows = rows_of(m, &m.union_all().ones().collect::<Vec<_>>());
+        let masks: Vec<u64> = rows.iter().map(|r| r.ones().map(|p| 1u64 << p).sum()).collect();
+        let best = fewest_poses(&masks, 0, 0, m.pose_count() + 1);
+        (rows, best)
+    }
+
+    /// 200 covers of [`cap_covers`], solved by `solve` and by exhaustive search. Given
+    /// greedy's cover as its start, HiGHS returned that cover as optimal where it was not — on
+    /// 24 of these 200 (`ilp::Solve`).
+    #[test]
+    fn covers_of_caps_are_optimal_against_exhaustive_search() {
+        let mut greedy_off = 0;
+        for (trial, m) in cap_covers(200).iter().enumerate() {
+            let all = BitSet::from_fn(m.face_count(), |_| true);
+            let sol = solve(m, &all, &CoverOptions::default());
+            let (rows, best) = rows_and_optimum(m);
             assert_eq!(sol.status, CoverStatus::Optimal, "trial {trial}");
             assert_eq!(sol.chosen.len(), best, "trial {trial}: ILP vs exhaustive search");
             assert!(covers(&rows, &sol.chosen), "trial {trial}");
