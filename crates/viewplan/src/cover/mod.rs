@@ -11,6 +11,7 @@ pub mod face_prices;
 pub mod greedy;
 pub mod ilp;
 pub mod reduce;
+pub mod repair;
 pub mod restricted_master;
 pub mod row_generation;
 pub mod sifting;
@@ -236,14 +237,24 @@ fn solve_full(unique: Vec<BitSet>, model: Model, opts: &CoverOptions) -> CoverSo
         sol.seconds = t0.elapsed().as_secs_f64();
         return sol;
     }
-    sol.lp_bound = ilp::full_cover(&reduced, n, ilp::Solve::lp(seconds_left(opts.time_limit, t0)))
-        .map(|o| o.dual_bound)
-        .unwrap_or(0.0);
+    let lp = ilp::full_cover(&reduced, n, ilp::Solve::lp(seconds_left(opts.time_limit, t0)));
+    sol.lp_bound = lp.as_ref().map_or(0.0, |o| o.dual_bound);
+    // The rows whose constraints bind the LP's optimum (a nonzero dual).
+    let binding: Vec<usize> = lp.map_or_else(Vec::new, |o| {
+        (0..reduced.len())
+            .filter(|&r| o.row_duals[r].abs() > 1e-9)
+            .collect()
+    });
     let exact = opts.exact.then(|| {
         // The LP's optimum rounded up bounds every cover from below.
         let at_least = (sol.lp_bound - 1e-6).ceil().max(0.0) as usize;
         let how = ilp::Solve::ilp(seconds_left(opts.time_limit, t0));
-        let generated = row_generation::full_cover(&reduced, n, greedy_cover.clone(), at_least, how);
+        let start = row_generation::Start {
+            known: greedy_cover.clone(),
+            at_least,
+            binding: &binding,
+        };
+        let generated = row_generation::full_cover(&reduced, n, start, how);
         // No round solved and nothing proven: the greedy fallback.
         (generated.optimal || generated.solved_rounds > 0).then(|| ilp::IlpOutcome {
             optimal: generated.optimal,

@@ -1,31 +1,36 @@
 //! The full cover's ILP (design §7) by row generation: HiGHS solves the cover of a subset of
-//! the rows — first those seen by the fewest poses — and the rows its solution leaves
-//! uncovered join the subset, until a solution covers every row.
+//! the rows — first those that bind the LP's optimum and those seen by the fewest poses — and
+//! the rows its solution leaves uncovered join the subset, until a solution covers every row.
 //!
-//! Why: on the rabbit's WS-1000 covers (about 7 000 rows after reduction × 1 000 poses, LP
-//! bounds 14–16.4) the ILP over every row stopped at its 27.6 s limit on four seeds of five
-//! without proving its cover (seed 3 at 21 poses where 19 is optimal), and proved the fifth at
-//! 27.5 s. Fewer than 900 of those rows decide the optimum, and HiGHS proves a bound over them
-//! far sooner: row generation proved the optimum of seeds 1–4 in 14–24 s (19 for seed 3).
+//! Why: on the rabbit's WS-1000 covers (seeds 0–4: 7 000–9 300 rows after reduction × 1 000
+//! poses, LP bounds 15.2–17.1, a 30 s stage limit) the ILP over every row proved one seed of
+//! five, at 27.5 s, and stopped at its limit on the others (seed 3 at 21 poses where 19 is
+//! optimal). About 110 rows carry the LP's nonzero duals, and their cover alone needs 17
+//! poses where 18 is optimal (seed 0) and 18, the optimum (seed 2); fewer than 800 rows decide
+//! the optimum, and HiGHS proves a bound over them far sooner. Row generation proved seeds 1–4 in 8.5–18 s (19 poses for
+//! seed 3) and stopped seed 0 at its limit with 19 poses and a proven bound of 18.
 //!
 //! Why it is exact: a cover of a subset of the rows is a relaxation, so its optimum bounds
 //! the full cover's from below; a subset's optimal cover that covers every row is therefore
 //! optimal. Each subset's ILP is asked only for covers of fewer poses than the best full
 //! cover known ([`ilp::Solve::fewer_than`]: a cutoff, not a start solution) and stops at the
 //! first cover meeting the lower bound already proven. When HiGHS proves no cover of a subset
-//! is smaller than the best known full cover, that one is optimal. Each subset's cover,
-//! completed greedily over the rows it misses, is a full cover: the best of them (or
-//! greedy's) is what a stage stopped by its time limit returns, with the highest lower bound
-//! proven.
+//! is smaller than the best known full cover, that one is optimal. Each subset's cover becomes
+//! a full cover by one pose swapped ([`repair::swap_to_cover`]: at the proven bound, that ends
+//! the search a round early) or by greedy's poses for the rows it misses: the best of these
+//! (or greedy's) is what a stage stopped by its time limit returns, with the highest lower
+//! bound proven.
 
 use crate::bitset::BitSet;
 
 use super::greedy::greedy;
 use super::ilp::{self, Search, Solve};
+use super::repair;
 
-/// Rows in the first subset: on the rabbit's WS-1000 covers, 300 rows were solved in 0.05 s
-/// and left 2 000–2 600 rows uncovered; starting from 600 or adding 300 at a time ended with
-/// models of 1 000–1 800 rows and longer proofs.
+/// Rows seen by the fewest poses in the first subset (with the LP's binding rows): on the
+/// rabbit's WS-1000 covers, these 300 alone were solved in 0.05 s and left 2 000–2 600 rows
+/// uncovered; starting from 600 or adding 300 at a time ended with models of 1 000–1 800 rows
+/// and longer proofs.
 pub const FIRST_ROWS: usize = 300;
 
 /// Rows added per round at most, of those the round's cover leaves uncovered (the fewest
@@ -46,17 +51,20 @@ pub struct RowGenerated {
     pub solved_rounds: usize,
 }
 
-/// The fewest of `poses` poses that cover every row, starting from `known`, a cover of every
-/// row, and `at_least`, a proven lower bound (e.g. the LP bound rounded up); `how` (an ILP
+/// What is known before the rounds start.
+pub struct Start<'a> {
+    /// A cover of every row.
+    pub known: Vec<usize>,
+    /// A proven lower bound on the number of poses (e.g. the LP bound rounded up).
+    pub at_least: usize,
+    /// Rows to model from the start (e.g. those with a nonzero dual at the LP's optimum).
+    pub binding: &'a [usize],
+}
+
+/// The fewest of `poses` poses that cover every row, from what `start` knows; `how` (an ILP
 /// solve) sets the deadline every round shares.
-pub fn full_cover(
-    rows: &[BitSet],
-    poses: usize,
-    known: Vec<usize>,
-    at_least: usize,
-    how: Solve,
-) -> RowGenerated {
-    full_cover_in_rounds(rows, poses, known, at_least, how, FIRST_ROWS, ROWS_PER_ROUND)
+pub fn full_cover(rows: &[BitSet], poses: usize, start: Start, how: Solve) -> RowGenerated {
+    full_cover_in_rounds(rows, poses, start, how, FIRST_ROWS, ROWS_PER_ROUND)
 }
 
 /// [`full_cover`] with the first subset's size and the rows added per round given (tests use
@@ -64,8 +72,7 @@ pub fn full_cover(
 pub(crate) fn full_cover_in_rounds(
     rows: &[BitSet],
     poses: usize,
-    known: Vec<usize>,
-    at_least: usize,
+    start: Start,
     how: Solve,
     first_rows: usize,
     rows_per_round: usize,
@@ -73,13 +80,16 @@ pub(crate) fn full_cover_in_rounds(
     let mut order: Vec<usize> = (0..rows.len()).collect();
     order.sort_by_key(|&r| rows[r].count());
     let mut modelled = vec![false; rows.len()];
-    let mut subset: Vec<usize> = order[..first_rows.min(rows.len())].to_vec();
-    for &r in &subset {
-        modelled[r] = true;
+    let mut subset: Vec<usize> = Vec::new();
+    for &r in start.binding.iter().chain(&order[..first_rows.min(rows.len())]) {
+        if !modelled[r] {
+            modelled[r] = true;
+            subset.push(r);
+        }
     }
     let mut state = Rounds {
-        best: known,
-        lower: at_least.max(1),
+        best: start.known,
+        lower: start.at_least.max(1),
         solved_rounds: 0,
     };
     loop {
@@ -88,7 +98,8 @@ pub(crate) fn full_cover_in_rounds(
         }
         let sub: Vec<BitSet> = subset.iter().map(|&r| rows[r].clone()).collect();
         let how = how.fewer_than(state.best.len(), state.lower);
-        let found = match ilp::full_cover_search(&sub, poses, how) {
+        let searched = ilp::full_cover_search(&sub, poses, how);
+        let found = match searched {
             Some(Search::NoneFewer) => return state.end(true, subset.len()),
             Some(Search::Found(o)) if covers(&sub, &o.chosen) => o,
             // The time limit, with no cover of the subset below the best known.
@@ -101,11 +112,18 @@ pub(crate) fn full_cover_in_rounds(
             .copied()
             .filter(|&r| !modelled[r] && rows[r].count_and(&chosen) == 0)
             .collect();
-        let mut completed = found.chosen.clone();
-        if !uncovered.is_empty() {
+        // A full cover from this round's: one pose swapped, or else greedy's poses for the
+        // rows it misses, less any pose the result does not need.
+        let completed = if uncovered.is_empty() {
+            found.chosen.clone()
+        } else if let Some(swapped) = repair::swap_to_cover(rows, &found.chosen, poses) {
+            swapped
+        } else {
             let missed: Vec<BitSet> = uncovered.iter().map(|&r| rows[r].clone()).collect();
+            let mut completed = found.chosen.clone();
             completed.extend(greedy(&missed, poses));
-        }
+            repair::without_redundant(rows, &completed, poses)
+        };
         if completed.len() < state.best.len() {
             state.best = completed;
         }
@@ -165,10 +183,17 @@ mod tests {
         for (trial, m) in cap_covers(60).iter().enumerate() {
             let (rows, best) = rows_and_optimum(m);
             let n = m.pose_count();
-            for (first, per_round) in [(3, 1), (10, 4)] {
+            // With and without rows modelled from the start (every seventh here).
+            let some: Vec<usize> = (0..rows.len()).step_by(7).collect();
+            for (first, per_round, binding) in [(3, 1, &[][..]), (10, 4, &[][..]), (2, 3, &some[..])] {
                 // From greedy's cover, and from every pose: the optimum either way.
                 for known in [greedy(&rows, n), (0..n).collect()] {
-                    let out = full_cover_in_rounds(&rows, n, known, 1, Solve::ilp(60.0), first, per_round);
+                    let start = Start {
+                        known,
+                        at_least: 1,
+                        binding,
+                    };
+                    let out = full_cover_in_rounds(&rows, n, start, Solve::ilp(60.0), first, per_round);
                     assert!(out.optimal, "trial {trial}");
                     assert_eq!(out.chosen.len(), best, "trial {trial}: rows {first}+{per_round}");
                     assert_eq!(out.lower_bound, best);
@@ -177,7 +202,7 @@ mod tests {
                 }
             }
         }
-        assert!(rounds > 60 * 4 * 3, "many rounds each: {rounds}");
+        assert!(rounds > 60 * 6 * 3, "many rounds each: {rounds}");
     }
 
     /// A proven bound equal to the known cover's size needs no solve.
@@ -187,7 +212,12 @@ mod tests {
         let (rows, _) = rows_and_optimum(m);
         let n = m.pose_count();
         let known = greedy(&rows, n);
-        let out = full_cover(&rows, n, known.clone(), known.len(), Solve::ilp(60.0));
+        let start = Start {
+            known: known.clone(),
+            at_least: known.len(),
+            binding: &[],
+        };
+        let out = full_cover(&rows, n, start, Solve::ilp(60.0));
         assert!(out.optimal && out.solved_rounds == 0);
         let mut sorted = known;
         sorted.sort_unstable();
