@@ -20,13 +20,10 @@ use crate::bitset::BitSet;
 /// greedy start's 15 poses came back as the optimum, with an objective of 12 below the LP's
 /// 12.125, where the same model without a start gave 13; on 24 of the 200 inspection-like
 /// covers of the test `covers_of_caps_are_optimal_against_exhaustive_search` in `cover`,
-/// greedy's cover, one or two poses above the optimum. What a start was for — pruning by a
-/// cover already known — the cutoff of [`Solve::fewer_than`] gives safely; the caller keeps
-/// greedy's cover where an ILP stopped by its time limit has a worse one.
-///
-/// An ILP may also be asked only for covers of fewer poses than a cover already known
-/// ([`Solve::fewer_than`]): HiGHS's `objective_bound`, a cutoff that prunes like an incumbent
-/// without being one, so the start-solution fault cannot arise.
+/// greedy's cover, one or two poses above the optimum. What a start was for, pruning by a
+/// cover already known, [`Solve::fewer_than`] gives safely: HiGHS's `objective_bound`, a
+/// cutoff that prunes like an incumbent without being one. The caller keeps greedy's cover
+/// where an ILP stopped by its time limit has a worse one.
 #[derive(Clone, Copy)]
 pub struct Solve {
     pub integer: bool,

@@ -264,7 +264,9 @@ fn solve_full(unique: Vec<BitSet>, model: Model, opts: &CoverOptions) -> CoverSo
             chosen: generated.chosen,
         })
     });
-    finish(sol, exact.flatten(), greedy_cover, opts.exact, t0)
+    // Every round's cover is completed to a cover of every row; checked all the same.
+    let exact = exact.flatten().filter(|o| covers(&reduced, &o.chosen));
+    finish(sol, exact, greedy_cover, opts.exact, t0)
 }
 
 /// The fewest poses whose merged rows (weighted by the faces they stand for) reach
@@ -373,7 +375,6 @@ pub(crate) fn gap(chosen: usize, bound: f64) -> f64 {
     }
 }
 
-#[cfg(test)]
 fn covers(rows: &[BitSet], chosen: &[usize]) -> bool {
     rows.iter().all(|r| chosen.iter().any(|&p| r.get(p)))
 }
