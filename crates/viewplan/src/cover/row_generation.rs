@@ -7,8 +7,9 @@
 //! five, at 27.5 s, and stopped at its limit on the others (seed 3 at 21 poses where 19 is
 //! optimal). About 110 rows carry the LP's nonzero duals, and their cover alone needs 17
 //! poses where 18 is optimal (seed 0) and 18, the optimum (seed 2); fewer than 800 rows decide
-//! the optimum, and HiGHS proves a bound over them far sooner. Row generation proved seeds 1–4 in 8.5–18 s (19 poses for
-//! seed 3) and stopped seed 0 at its limit with 19 poses and a proven bound of 18.
+//! the optimum, and HiGHS proves a bound over them far sooner. Row generation proved seeds
+//! 1–4 in 8.5–17.7 s (19 poses for seed 3) and stopped seed 0 at its limit with 19 poses and
+//! a proven bound of 18.
 //!
 //! Why it is exact: a cover of a subset of the rows is a relaxation, so its optimum bounds
 //! the full cover's from below; a subset's optimal cover that covers every row is therefore
