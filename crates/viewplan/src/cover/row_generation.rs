@@ -24,6 +24,7 @@
 
 use crate::bitset::BitSet;
 
+use super::covers;
 use super::greedy::greedy;
 use super::ilp::{self, Search, Solve};
 use super::repair;
@@ -46,8 +47,6 @@ pub struct RowGenerated {
     pub optimal: bool,
     /// The highest lower bound proven on the number of poses.
     pub lower_bound: usize,
-    /// Rows in the last subset HiGHS solved.
-    pub modelled_rows: usize,
     /// Subsets whose cover HiGHS found (0: the cover is `known`, not improved or proven).
     pub solved_rounds: usize,
 }
@@ -95,16 +94,15 @@ pub(crate) fn full_cover_in_rounds(
     };
     loop {
         if state.best.len() <= state.lower {
-            return state.end(true, subset.len());
+            return state.end(true);
         }
         let sub: Vec<BitSet> = subset.iter().map(|&r| rows[r].clone()).collect();
         let how = how.fewer_than(state.best.len(), state.lower);
-        let searched = ilp::full_cover_search(&sub, poses, how);
-        let found = match searched {
-            Some(Search::NoneFewer) => return state.end(true, subset.len()),
-            Some(Search::Found(o)) if covers(&sub, &o.chosen) => o,
+        let found = match ilp::full_cover_search(&sub, poses, how) {
+            Some(Search::NoneFewer) => return state.end(true),
+            Some(Search::Found(o)) if !o.chosen.is_empty() && covers(&sub, &o.chosen) => o,
             // The time limit, with no cover of the subset below the best known.
-            _ => return state.end(false, subset.len()),
+            _ => return state.end(false),
         };
         state.solved_rounds += 1;
         let chosen = BitSet::from_indices(poses, found.chosen.iter().copied());
@@ -132,11 +130,11 @@ pub(crate) fn full_cover_in_rounds(
             // Stopped by the time limit with a cover of the subset: the deadline has passed.
             let bound = (found.dual_bound - 1e-6).ceil().max(0.0) as usize;
             state.lower = state.lower.max(bound);
-            return state.end(false, subset.len());
+            return state.end(false);
         }
         state.lower = state.lower.max(found.chosen.len());
         if uncovered.is_empty() {
-            return state.end(true, subset.len());
+            return state.end(true);
         }
         for &r in uncovered.iter().take(rows_per_round) {
             modelled[r] = true;
@@ -154,21 +152,16 @@ struct Rounds {
 }
 
 impl Rounds {
-    fn end(self, optimal: bool, modelled_rows: usize) -> RowGenerated {
+    fn end(self, optimal: bool) -> RowGenerated {
         let mut chosen = self.best;
         chosen.sort_unstable();
         RowGenerated {
             lower_bound: if optimal { chosen.len() } else { self.lower },
             chosen,
             optimal,
-            modelled_rows,
             solved_rounds: self.solved_rounds,
         }
     }
-}
-
-fn covers(rows: &[BitSet], chosen: &[usize]) -> bool {
-    !chosen.is_empty() && rows.iter().all(|r| chosen.iter().any(|&p| r.get(p)))
 }
 
 #[cfg(test)]
