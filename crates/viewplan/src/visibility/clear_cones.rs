@@ -54,6 +54,12 @@ struct Node {
 }
 
 impl Node {
+    /// A lower bound of the distance from `p` to the box.
+    fn distance_lower_bound(&self, p: &Point3<f64>) -> f64 {
+        let gap = (self.centre - p.coords).abs() - self.half;
+        gap.sup(&Vector3::zeros()).norm() - self.tolerance
+    }
+
     /// Squared distance from `p` to the box's centre.
     fn distance2(&self, p: &Point3<f64>) -> f64 {
         (self.centre - p.coords).norm_squared()
@@ -106,6 +112,14 @@ impl<'a> Cone<'a> {
         }
         self.tilted_normal(&v)
             .is_some_and(|m| v.dot(&m) + node.half.dot(&m.abs()) < -node.tolerance)
+    }
+
+    /// True when all three corners of `t` are behind the apex plane (by more than the
+    /// rounding): the triangle cannot meet a cone narrower than 90°.
+    fn behind_apex(&self, t: &[P3; 3]) -> bool {
+        let w = t.map(|c| Point3::from(c) - self.apex);
+        let scale = 1.0 + w.iter().map(|w| w.amax()).fold(0.0, f64::max);
+        w.iter().all(|w| w.dot(self.axis) < -1e-12 * scale)
     }
 
     /// The same test for a triangle: all three corners behind the plane tilted away from
@@ -164,30 +178,45 @@ fn hierarchy(triangles: &[[P3; 3]]) -> Vec<Node> {
     nodes
 }
 
-/// The cosine of each apex's certified half-angle about its axis, at most `max_angle`
-/// (radians; capped at 85°); [`NO_CONE`] where nothing could be certified.
-/// `apexes[i]` and `axes[i]` (unit) belong to one face; `triangles` is the whole part, and
-/// `nodes` its hierarchy.
-fn cosines(
+/// One face's certificates (both about its normal, from its start point).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClearCone {
+    /// The cosine of the certified half-angle: no triangle meets the infinite cone;
+    /// [`NO_CONE`] where nothing could be certified.
+    pub cos: f64,
+    /// The wide cone ([`ClearCones::wide_cos`], the widest any device can be seen in) is
+    /// clear this far from the apex: a shadow segment in it needs a traversal only for its
+    /// part farther than this (0: nothing certified; infinite with the whole cone clear).
+    pub reach: f64,
+}
+
+/// No certificate: every segment is traversed in full.
+pub const NO_CERTIFICATE: ClearCone = ClearCone {
+    cos: NO_CONE,
+    reach: 0.0,
+};
+
+/// The half-angle cap of every cone (radians).
+fn capped(max_angle: f64) -> f64 {
+    max_angle.min(85f64.to_radians())
+}
+
+/// Each apex's certificates (see [`ClearCone`]) for cones up to `max_angle` (radians; capped
+/// at 85°). `apexes[i]` and `axes[i]` (unit) belong to one face; `triangles` is the whole
+/// part, and `nodes` its hierarchy.
+fn certificates(
     triangles: &[[P3; 3]],
     nodes: &[Node],
     apexes: &[Point3<f64>],
     axes: &[Vector3<f64>],
     max_angle: f64,
-) -> Vec<f64> {
-    let max_angle = max_angle.min(85f64.to_radians());
-    let mut hints = Vec::new();
+) -> Vec<ClearCone> {
+    let max_angle = capped(max_angle);
+    let (mut hints, mut nearest) = (Vec::new(), None);
     apexes
         .iter()
         .zip(axes)
-        .map(|(apex, axis)| {
-            let alpha = clear_angle(triangles, nodes, apex, axis, max_angle, &mut hints);
-            if alpha > 0.0 {
-                alpha.cos()
-            } else {
-                NO_CONE
-            }
-        })
+        .map(|(apex, axis)| certify(triangles, nodes, apex, axis, max_angle, &mut hints, &mut nearest))
         .collect()
 }
 
@@ -199,7 +228,7 @@ pub struct ClearCones {
     nodes: Vec<Node>,
     max_angle: f64,
     uses: Vec<AtomicU32>,
-    proved: Vec<OnceLock<Box<[f64]>>>,
+    proved: Vec<OnceLock<Box<[ClearCone]>>>,
 }
 
 impl ClearCones {
@@ -219,7 +248,14 @@ impl ClearCones {
         self.proved.iter().filter(|c| c.get().is_some()).count()
     }
 
-    /// The cosines of cluster `k`'s faces' cones (as `cosines`), once proved;
+    /// The cosine of the wide cone of every [`ClearCone::reach`], less the margin: a
+    /// segment from an apex to a point `x` with `(x − apex)·axis ≥ wide_cos·|x − apex|` lies
+    /// in it.
+    pub fn wide_cos(&self) -> f64 {
+        (capped(self.max_angle) - MARGIN).cos()
+    }
+
+    /// The certificates of cluster `k`'s faces (as `certificates`), once proved;
     /// `faces` gives their apexes and unit axes when the proof is due. `triangles` must be
     /// the mesh given to [`new`](Self::new).
     pub fn of_cluster(
@@ -227,7 +263,7 @@ impl ClearCones {
         k: usize,
         triangles: &[[P3; 3]],
         faces: impl FnOnce() -> (Vec<Point3<f64>>, Vec<Vector3<f64>>),
-    ) -> Option<&[f64]> {
+    ) -> Option<&[ClearCone]> {
         if let Some(c) = self.proved[k].get() {
             return Some(c);
         }
@@ -237,54 +273,107 @@ impl ClearCones {
         // Sequential: a rayon job here could steal work that waits on this very cell.
         Some(self.proved[k].get_or_init(|| {
             let (apexes, axes) = faces();
-            cosines(triangles, &self.nodes, &apexes, &axes, self.max_angle).into_boxed_slice()
+            certificates(triangles, &self.nodes, &apexes, &axes, self.max_angle).into_boxed_slice()
         }))
     }
 }
 
-/// The largest angle `≤ max_angle` (less the margin) about `axis` that no triangle comes
-/// within, seen from `apex`; 0 when none. The cone narrows as triangles are found, and
-/// prunes more.
+/// One face's certificate (see [`ClearCone`]): the largest angle `≤ max_angle` (less the
+/// margin) about `axis` that no triangle comes within, seen from `apex` (0 when none), and
+/// how far from the apex the cone of `max_angle` is clear. One traversal proves both: the
+/// cone narrows as triangles are found and prunes more, the reach falls and prunes by
+/// distance, and a node is visited while either may still change.
 ///
-/// `hints` holds triangles that narrowed a neighbouring face's cone: tried first, they narrow
-/// this one early so the traversal prunes more (the answer, a minimum over all triangles,
-/// does not depend on the order); on return it holds the triangles that narrowed this cone.
-fn clear_angle(
+/// Why the reach: a shadow segment to a device outside the face's clear cone still lies in
+/// the wide cone (condition 3 admits no wider one), and many such faces owe their narrow
+/// cone to a part of the mesh far away (the rabbit's ear over its back). The segment's
+/// traversal can then stop short of the face, where the hierarchy is densest: every segment
+/// ends at the surface, so its last stretch enters the leaf boxes of the face's neighbours.
+/// The reach is the least lower bound of the distance from the apex over the triangles that
+/// may meet the wide cone, less a relative margin of 1e-6.
+///
+/// `hints` holds triangles that narrowed a neighbouring face's cone, `nearest` the one that
+/// bounded its reach: tried first, they narrow this one early so the traversal prunes more
+/// (the answers, minima over all triangles, do not depend on the order); on return they
+/// hold this face's.
+fn certify(
     triangles: &[[P3; 3]],
     nodes: &[Node],
     apex: &Point3<f64>,
     axis: &Vector3<f64>,
     max_angle: f64,
     hints: &mut Vec<u32>,
-) -> f64 {
+    nearest: &mut Option<u32>,
+) -> ClearCone {
     if nodes.is_empty() {
-        return max_angle - MARGIN;
+        return ClearCone {
+            cos: (max_angle - MARGIN).cos(),
+            reach: f64::INFINITY,
+        };
     }
     if (axis.norm() - 1.0).abs() > 1e-9 {
-        return 0.0;
+        return NO_CERTIFICATE;
     }
+    // Both tested as `max_angle` wide at first: `Cone` widens every test by the margin.
+    let wide = Cone::new(apex, axis, max_angle - MARGIN);
     let mut cone = Cone::new(apex, axis, max_angle - MARGIN);
+    // False once a triangle comes within angle 0: no cone, only the reach is sought.
+    let mut open = true;
+    // Sought no farther than `REACH_CAP` of the part's size: see there.
+    let mut reach = REACH_CAP * 2.0 * nodes[0].half.norm();
     let mut narrowed: Vec<u32> = Vec::new();
-    for &t in hints.iter() {
-        let a = smallest_angle(&triangles[t as usize], apex, axis, max_angle) - MARGIN;
-        if a < cone.alpha {
-            if a <= 0.0 {
-                return 0.0;
+    let previous = *nearest;
+    // Narrows the cone and lowers the reach by triangle `k`.
+    // Narrows the cone by triangle `k` and, where `near` (its node may be nearer than the
+    // reach), lowers the reach.
+    let mut meet = |k: u32, near: bool, cone: &mut Cone, open: &mut bool, reach: &mut f64| {
+        let t = &triangles[k as usize];
+        // Until it narrows, the cone is the wide one: one test serves both.
+        let same = *open && cone.alpha == wide.alpha;
+        let in_cone = *open && !cone.misses_triangle(t);
+        if in_cone {
+            let a = smallest_angle(t, apex, axis, max_angle) - MARGIN;
+            if a < cone.alpha {
+                if a <= 0.0 {
+                    *open = false;
+                } else {
+                    cone.narrow_to(a);
+                    narrowed.push(k);
+                }
             }
-            cone.narrow_to(a);
-            narrowed.push(t);
         }
+        let in_wide = near && if same { in_cone } else { !wide.misses_triangle(t) };
+        if in_wide && !wide.behind_apex(t) {
+            let d = distance_lower_bound(t, apex);
+            if d < *reach {
+                *reach = d;
+                *nearest = Some(k);
+            }
+        }
+    };
+    for &t in hints.iter() {
+        meet(t, true, &mut cone, &mut open, &mut reach);
+    }
+    if let Some(t) = previous {
+        meet(t, true, &mut cone, &mut open, &mut reach);
     }
     let mut stack = Vec::with_capacity(64);
     stack.push(0usize);
     while let Some(i) = stack.pop() {
+        if reach <= 0.0 && !open {
+            break;
+        }
         let node = &nodes[i];
-        if cone.misses(node) {
+        if wide.misses(node) {
+            continue;
+        }
+        let near = node.distance_lower_bound(apex) < reach;
+        if !near && (!open || cone.misses(node)) {
             continue;
         }
         if node.second != 0 {
-            // The child nearer the apex first: the triangles that narrow the cone are
-            // mostly the apex's neighbours, and a narrower cone prunes more.
+            // The child nearer the apex first: the triangles that narrow the cone and bound
+            // the reach are mostly the apex's neighbours, and both then prune more.
             let (a, b) = (i + 1, node.second as usize);
             if nodes[a].distance2(apex) <= nodes[b].distance2(apex) {
                 stack.extend([b, a]);
@@ -294,29 +383,54 @@ fn clear_angle(
             continue;
         }
         for k in node.start..node.end {
-            let t = &triangles[k as usize];
-            if cone.misses_triangle(t) {
-                continue;
-            }
-            let a = smallest_angle(t, apex, axis, max_angle) - MARGIN;
-            if a < cone.alpha {
-                if a <= 0.0 {
-                    return 0.0;
-                }
-                cone.narrow_to(a);
-                narrowed.push(k);
-            }
+            meet(k, near, &mut cone, &mut open, &mut reach);
         }
     }
     // The last few that narrowed it are the tightest.
     let keep = narrowed.len().saturating_sub(HINTS);
     hints.clear();
     hints.extend_from_slice(&narrowed[keep..]);
-    cone.alpha
+    let whole = open && cone.alpha >= wide.alpha;
+    ClearCone {
+        cos: if open { cone.alpha.cos() } else { NO_CONE },
+        reach: if whole {
+            f64::INFINITY
+        } else {
+            (reach * (1.0 - 1e-6)).max(0.0)
+        },
+    }
 }
+
+/// The reach is sought up to this fraction of the part's bounding-box diagonal. A traversal
+/// that stops that far from the surface has left the dense leaves behind; seeking farther
+/// visits every node of the wide cone out to the nearest triangle in it, which on the rabbit
+/// cost more in proofs than it saved in traversals (a cap of 0.01 saved too little).
+const REACH_CAP: f64 = 0.05;
 
 /// Triangles handed from one face's proof to the next.
 const HINTS: usize = 6;
+
+/// A lower bound of the distance from `p` to the triangle `t`: the larger of the distances
+/// to its plane and to its bounding ball about the centroid, each less its rounding.
+fn distance_lower_bound(t: &[P3; 3], p: &Point3<f64>) -> f64 {
+    let w = t.map(|c| Point3::from(c) - p);
+    let scale = w.iter().map(|v| v.amax()).fold(0.0, f64::max);
+    let normal = (w[1] - w[0]).cross(&(w[2] - w[0]));
+    let to_plane = if normal.norm() > 0.0 {
+        (w[0].dot(&normal) / normal.norm()).abs()
+    } else {
+        0.0
+    };
+    let centre = (w[0] + w[1] + w[2]) / 3.0;
+    let radius = w.iter().map(|v| (v - centre).norm()).fold(0.0, f64::max);
+    let to_ball = centre.norm() - radius * (1.0 + 1e-9);
+    let lb = to_plane.max(to_ball) - 1e-12 * scale;
+    if lb.is_nan() {
+        0.0
+    } else {
+        lb.max(0.0)
+    }
+}
 
 /// The smallest angle `∠(x − apex, axis)` over the triangle `t`, or any value above
 /// `max_angle` when it exceeds `max_angle` (< 90°); 0 when the triangle is too close to the
@@ -463,13 +577,16 @@ mod tests {
             .collect();
         let axes: Vec<Vector3<f64>> = faces.iter().map(|&i| s.normals[i]).collect();
         let triangles = mesh.triangles();
-        let cosines = cosines(
+        let cosines: Vec<f64> = certificates(
             triangles,
             &hierarchy(triangles),
             &apexes,
             &axes,
             61f64.to_radians(),
-        );
+        )
+        .iter()
+        .map(|c| c.cos)
+        .collect();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
         let (mut certified, mut blocked_outside) = (0, 0);
         for (k, &c) in cosines.iter().enumerate() {
@@ -500,5 +617,94 @@ mod tests {
         // Most faces of the gear get a cone: its flanks and faces are flat or convex.
         let some = cosines.iter().filter(|&&c| c <= 1.0).count();
         assert!(some * 2 > cosines.len(), "{some} of {}", cosines.len());
+    }
+    /// A floor with a wall 1 away: the cone about the floor's normal narrows to the wall's
+    /// top edge (20 up, so atan(1/20)), and the wide cone is clear out to the wall.
+    #[test]
+    fn a_wall_bounds_the_cone_and_the_reach() {
+        let floor = [
+            [[-20.0, -20.0, 0.0], [20.0, -20.0, 0.0], [20.0, 20.0, 0.0]],
+            [[-20.0, -20.0, 0.0], [20.0, 20.0, 0.0], [-20.0, 20.0, 0.0]],
+        ];
+        let wall = [
+            [[1.0, -20.0, 0.0], [1.0, 20.0, 0.0], [1.0, 20.0, 20.0]],
+            [[1.0, -20.0, 0.0], [1.0, 20.0, 20.0], [1.0, -20.0, 20.0]],
+        ];
+        let triangles: Vec<[P3; 3]> = floor.into_iter().chain(wall).collect();
+        let apex = Point3::new(0.0, 0.0, 1e-3);
+        let c = certificates(
+            &triangles,
+            &hierarchy(&triangles),
+            &[apex],
+            &[Vector3::z()],
+            61f64.to_radians(),
+        )[0];
+        let alpha = c.cos.acos();
+        let want = (1.0f64).atan2(20.0 - 1e-3);
+        assert!(alpha < want && alpha > want - 1e-6, "{alpha} vs {want}");
+        assert!(c.reach < 1.0 && c.reach > 0.999, "{}", c.reach);
+        // Without the wall the whole wide cone is clear.
+        let c = certificates(
+            &triangles[..2],
+            &hierarchy(&triangles[..2]),
+            &[apex],
+            &[Vector3::z()],
+            61f64.to_radians(),
+        )[0];
+        assert_eq!(c.reach, f64::INFINITY);
+        assert!((c.cos.acos() - (61f64.to_radians() - MARGIN)).abs() < 1e-12);
+    }
+
+    /// The reach's claim, checked by the exact test: segments from the apex within the wide
+    /// cone and shorter than the reach are clear of every triangle.
+    #[test]
+    fn segments_within_a_certified_reach_are_clear() {
+        let s = crate::test_support::example_surface("gear");
+        let mesh = ShadowMesh::indexed(
+            s.vertices.iter().map(|p| [p.x, p.y, p.z]).collect(),
+            s.triangles.clone(),
+        );
+        let eps = 1e-4 * s.diagonal();
+        let faces: Vec<usize> = (0..s.face_count()).step_by(3).collect();
+        let apexes: Vec<Point3<f64>> = faces
+            .iter()
+            .map(|&i| s.centroids[i] + s.normals[i] * eps)
+            .collect();
+        let axes: Vec<Vector3<f64>> = faces.iter().map(|&i| s.normals[i]).collect();
+        let triangles = mesh.triangles();
+        let max_angle = 61f64.to_radians();
+        let certified = certificates(triangles, &hierarchy(triangles), &apexes, &axes, max_angle);
+        let wide_cos = (max_angle - MARGIN).cos();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
+        let (mut bounded, mut checked) = (0, 0);
+        for (k, c) in certified.iter().enumerate() {
+            if !(c.reach > 0.0 && c.reach.is_finite()) {
+                continue;
+            }
+            bounded += 1;
+            let (apex, n) = (apexes[k], axes[k]);
+            for _ in 0..8 {
+                let d = Vector3::<f64>::new(
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-1.0..1.0),
+                )
+                .normalize();
+                if d.dot(&n) < wide_cos {
+                    continue;
+                }
+                // Up to just short of the reach, the longest segments most often.
+                let length = c.reach * (1.0 - rng.random_range(0.0..1.0f64).powi(4)) * (1.0 - 1e-12);
+                let end = apex + d * length;
+                checked += 1;
+                assert!(
+                    mesh.segment_clear_brute_force(&[end.x, end.y, end.z], &[apex.x, apex.y, apex.z]),
+                    "face {}: a segment within the reach is blocked",
+                    faces[k]
+                );
+            }
+        }
+        assert!(bounded > 50, "faces with a finite reach: {bounded}");
+        assert!(checked > 100, "segments checked: {checked}");
     }
 }

@@ -10,7 +10,7 @@ use nalgebra::{Point3, Vector3};
 use rayon::prelude::*;
 
 use super::bvh::TriangleBvh;
-use super::clear_cones::{ClearCones, NO_CONE};
+use super::clear_cones::{ClearCone, ClearCones, NO_CERTIFICATE};
 use super::face_clusters::{FaceCluster, FaceClusters};
 use super::matrix::VisibilityMatrix;
 use super::occluder::{Occluder, OccluderInSight};
@@ -37,6 +37,8 @@ pub struct Visibility {
     part_ball: (Point3<f64>, f64),
     /// Per cluster, its faces' certified clear cones (`clear_cones`), proved lazily.
     clear_cones: ClearCones,
+    /// `clear_cones.wide_cos()`: segments in the wide cone use a face's clear reach.
+    wide_cos: f64,
     eps: f64,
     camera: ViewCone,
     projector: Option<(ViewCone, Pose)>,
@@ -76,6 +78,7 @@ impl Visibility {
             centroids: surface.centroids.clone(),
             normals: surface.normals.clone(),
             clusters,
+            wide_cos: clear_cones.wide_cos(),
             clear_cones,
             part_ball: (
                 surface.bbox_center(),
@@ -148,20 +151,27 @@ impl Visibility {
     }
 
     /// Condition 4 for the segment from a device centre `from` to a start point `to`, of a
-    /// face whose clear cone has cosine `clear_cos`: clear of the part (exact, see
-    /// `segment_triangle`; no traversal where the cone holds the device) and of the occluders.
+    /// face with the clear cone `cone`: clear of the part (exact, see `segment_triangle`; no
+    /// traversal where the cone holds the device, and none of the stretch its reach
+    /// certifies) and of the occluders.
     #[inline]
     fn clear(
         &self,
         from: &Point3<f64>,
         to: &Point3<f64>,
         normal: &Vector3<f64>,
-        clear_cos: f64,
+        cone: ClearCone,
         occluders: &[OccluderInSight],
     ) -> bool {
         let u = from - to;
-        (u.dot(normal) >= clear_cos * u.norm() || self.shadow.segment_clear(from, to))
-            && !occluders.iter().any(|o| o.blocks_to(to))
+        let (along, length) = (u.dot(normal), u.norm());
+        let of_part = along >= cone.cos * length
+            || if cone.reach > 0.0 && along >= self.wide_cos * length {
+                self.shadow.segment_clear_beyond(from, to, cone.reach)
+            } else {
+                self.shadow.segment_clear(from, to)
+            };
+        of_part && !occluders.iter().any(|o| o.blocks_to(to))
     }
 
     /// The visibility predicate (conditions 1–5) for a point `p` with unit normal `n` on the
@@ -175,7 +185,7 @@ impl Visibility {
     ) -> bool {
         let reach = n.norm() * self.eps * (1.0 + 1e-9) + 1e-12;
         let ctx = PoseContext::for_starts_within(self, camera_in_object, occluders, (*p, reach));
-        self.visible_with(&ctx, p, n, NO_CONE)
+        self.visible_with(&ctx, p, n, NO_CERTIFICATE)
     }
 
     /// The predicate (conditions 1–5) at many points of the part (each within its bounding
@@ -193,7 +203,7 @@ impl Visibility {
         let ctx = PoseContext::new(self, camera_in_object, occluders);
         points
             .iter()
-            .map(|(p, n)| self.visible_with(&ctx, p, n, NO_CONE))
+            .map(|(p, n)| self.visible_with(&ctx, p, n, NO_CERTIFICATE))
             .collect()
     }
 
@@ -224,19 +234,19 @@ impl Visibility {
             .position(|o| centres.iter().any(|c| o.blocks(c, &start)))
     }
 
-    /// The predicate for one point (with its clear cone's cosine), its segments tested one
-    /// at a time against the occluders the pose context kept.
+    /// The predicate for one point (with its clear cone), its segments tested one at a time
+    /// against the occluders the pose context kept.
     #[inline]
-    fn visible_with(&self, ctx: &PoseContext, p: &Point3<f64>, n: &Vector3<f64>, clear_cos: f64) -> bool {
+    fn visible_with(&self, ctx: &PoseContext, p: &Point3<f64>, n: &Vector3<f64>, cone: ClearCone) -> bool {
         if !self.in_cones(ctx, p, n) {
             return false;
         }
         let start = p + n * self.eps;
-        self.clear(&ctx.camera_centre, &start, n, clear_cos, &ctx.camera_occluders)
+        self.clear(&ctx.camera_centre, &start, n, cone, &ctx.camera_occluders)
             && ctx
                 .projector
                 .as_ref()
-                .is_none_or(|d| self.clear(&d.centre, &start, n, clear_cos, &d.occluders))
+                .is_none_or(|d| self.clear(&d.centre, &start, n, cone, &d.occluders))
     }
 
     /// The faces of `faces` (indices, in the order given) that pass the predicate.
@@ -248,7 +258,7 @@ impl Visibility {
         faces
             .iter()
             .map(|&i| i as usize)
-            .filter(move |&i| self.visible_with(ctx, &self.centroids[i], &self.normals[i], NO_CONE))
+            .filter(move |&i| self.visible_with(ctx, &self.centroids[i], &self.normals[i], NO_CERTIFICATE))
     }
 
     /// The faces of `clusters` that pass the predicate, clusters out of view skipped.
@@ -271,8 +281,8 @@ impl Visibility {
                             .unzip()
                     });
                 samples.iter().enumerate().filter_map(move |(j, s)| {
-                    let clear_cos = cones.map_or(NO_CONE, |c| c[j]);
-                    self.visible_with(ctx, &s.centroid, &s.normal, clear_cos)
+                    let cone = cones.map_or(NO_CERTIFICATE, |c| c[j]);
+                    self.visible_with(ctx, &s.centroid, &s.normal, cone)
                         .then_some(s.face as usize)
                 })
             })

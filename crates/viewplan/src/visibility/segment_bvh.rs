@@ -129,13 +129,31 @@ impl SegmentMesh {
 
     /// True when no triangle meets the closed segment `a–b`.
     pub fn segment_clear(&self, a: &Point3<f64>, b: &Point3<f64>) -> bool {
+        self.segment_clear_up_to(a, b, 1.0)
+    }
+
+    /// The same answer as [`segment_clear`](Self::segment_clear), for a segment whose points
+    /// nearer `b` than `clear_near_b` the caller knows to meet no triangle (a face's certified
+    /// clear reach, `clear_cones`): only the rest is traversed, where the hierarchy is sparse.
+    pub fn segment_clear_beyond(&self, a: &Point3<f64>, b: &Point3<f64>, clear_near_b: f64) -> bool {
+        let length = (b - a).norm();
+        if clear_near_b >= length {
+            return true;
+        }
+        self.segment_clear_up_to(a, b, 1.0 - clear_near_b / length)
+    }
+
+    /// True when no triangle meets the closed segment `a–b`, given that none meets its points
+    /// `a + t·(b − a)` with `t > t_end`: the traversal covers `t ≤ t_end`, and each triangle
+    /// it proposes is tested exactly against the whole segment.
+    fn segment_clear_up_to(&self, a: &Point3<f64>, b: &Point3<f64>, t_end: f64) -> bool {
         let (pa, pb): (P3, P3) = ([a.x, a.y, a.z], [b.x, b.y, b.z]);
         if self.mesh.is_empty() {
             return true;
         }
         let d = b - a;
         // The part of the segment in the widened bounding box: none, no triangle met.
-        let (mut t0, mut t1) = (0.0f64, 1.0f64);
+        let (mut t0, mut t1) = (0.0f64, t_end);
         for k in 0..3 {
             if d[k] == 0.0 {
                 if a[k] < self.lo[k] || a[k] > self.hi[k] {
@@ -298,5 +316,48 @@ mod tests {
                 mesh.segment_clear_brute_force(&[far.x, far.y, far.z], &[b.x, b.y, b.z])
             );
         }
+    }
+    /// `segment_clear_beyond` with an honest promise (no triangle within the given distance
+    /// of `b`: a lower bound of the distance to each triangle, by brute force) gives the
+    /// brute-force answer, whether the promise covers part of the segment or all of it.
+    #[test]
+    fn a_segment_clear_near_its_end_is_traversed_only_beyond() {
+        let (s, mesh) = gear_mesh();
+        let bvh = SegmentMesh::of(mesh.clone());
+        let free_within = |b: &Point3<f64>| {
+            mesh.triangles()
+                .iter()
+                .map(|t| {
+                    let [p, q, r] = t.map(|c| Point3::from(c) - b);
+                    let n = (q - p).cross(&(r - p));
+                    let centre = (p + q + r) / 3.0;
+                    let radius = [p, q, r].iter().map(|v| (v - centre).norm()).fold(0.0, f64::max);
+                    (p.dot(&n) / n.norm()).abs().max(centre.norm() - radius) * (1.0 - 1e-9)
+                })
+                .fold(f64::INFINITY, f64::min)
+        };
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(13);
+        let c = s.bbox_center();
+        let (mut blocked, mut wholly_promised) = (0, 0);
+        for _ in 0..400 {
+            let around = |rng: &mut rand_chacha::ChaCha8Rng, r: f64| {
+                c + nalgebra::Vector3::new(
+                    rng.random_range(-r..r),
+                    rng.random_range(-r..r),
+                    rng.random_range(-r..r),
+                )
+            };
+            let (a, b) = (around(&mut rng, 0.3), around(&mut rng, 0.08));
+            let near = free_within(&b);
+            let want = mesh.segment_clear_brute_force(&[a.x, a.y, a.z], &[b.x, b.y, b.z]);
+            assert_eq!(bvh.segment_clear_beyond(&a, &b, near), want, "{a:?} -> {b:?}");
+            blocked += usize::from(!want);
+            wholly_promised += usize::from(near >= (b - a).norm());
+        }
+        assert!(blocked > 50 && blocked < 350, "both outcomes: {blocked}");
+        assert!(
+            wholly_promised < 40,
+            "most promises cover part of the segment: {wholly_promised}"
+        );
     }
 }
