@@ -15,6 +15,11 @@
 //! origin). Groups of triangles are dismissed by a ball around them. Every bound keeps a
 //! margin of 1e-7 rad and more over its rounding, so a segment the cone admits is one the
 //! exact test (`segment_triangle`) calls clear: columns stay bit-identical to the brute force.
+//!
+//! Where the cone is narrower than the widest one condition 3 admits (`θ_max + 1°`), a second
+//! certificate, the reach, bounds how far from `s` that wide cone is clear: a segment in it
+//! but outside the clear cone is traversed only beyond the reach (`segment_bvh`), away from
+//! the dense leaves at the face.
 
 use std::sync::atomic::{AtomicU32, Ordering};
 use std::sync::OnceLock;
@@ -201,28 +206,48 @@ fn capped(max_angle: f64) -> f64 {
     max_angle.min(85f64.to_radians())
 }
 
-/// Each apex's certificates (see [`ClearCone`]) for cones up to `max_angle` (radians; capped
-/// at 85°). `apexes[i]` and `axes[i]` (unit) belong to one face; `triangles` is the whole
-/// part, and `nodes` its hierarchy.
+/// What a proof seeks.
+#[derive(Clone, Copy, Debug)]
+enum Seek {
+    /// The clear cone; the reach is left at 0 unless the whole wide cone is clear.
+    Cone,
+    /// The reach of a face whose cone is known (proved by `Seek::Cone`).
+    Reach(ClearCone),
+}
+
+/// Each apex's clear cone (`Seek::Cone`) or, given `cones`, also its reach, for cones up to
+/// `max_angle` (radians; capped at 85°). `apexes[i]` and `axes[i]` (unit) belong to one
+/// face; `triangles` is the whole part, and `nodes` its hierarchy.
 fn certificates(
     triangles: &[[P3; 3]],
     nodes: &[Node],
     apexes: &[Point3<f64>],
     axes: &[Vector3<f64>],
     max_angle: f64,
+    cones: Option<&[ClearCone]>,
 ) -> Vec<ClearCone> {
     let max_angle = capped(max_angle);
-    let (mut hints, mut nearest) = (Vec::new(), None);
-    apexes
-        .iter()
-        .zip(axes)
-        .map(|(apex, axis)| certify(triangles, nodes, apex, axis, max_angle, &mut hints, &mut nearest))
+    let mut hints = Hints::default();
+    (0..apexes.len())
+        .map(|i| {
+            let seek = cones.map_or(Seek::Cone, |c| Seek::Reach(c[i]));
+            let (apex, axis) = (&apexes[i], &axes[i]);
+            certify(triangles, nodes, apex, axis, max_angle, seek, &mut hints)
+        })
         .collect()
 }
 
 /// The clear cones of a part's faces, grouped as the caller's clusters and proved lazily:
-/// a cluster's cones once it has been asked for [`USES_BEFORE_PROOF`] times. Which
-/// segments skip their traversal depends on the order of the requests, the answers do not.
+/// a cluster's cones and their reaches once it has been asked for [`USES_BEFORE_PROOF`]
+/// times. Which segments skip their traversal (or part of it) depends on the order of the
+/// requests, the answers do not.
+///
+/// The reaches cost about what the cones cost (a second descent per face that has no whole
+/// cone) and spare only part of some traversals: measured on the rabbit, a matrix of 50
+/// poses takes some 30 % longer with them and one of 1 000 some 20 % less, and refinement a
+/// third less per evaluation. Proving them later (after 16, 32 or 48 uses of a cluster) lost
+/// most of that gain without winning back the 50 poses, so every plan, whose refinement or
+/// pool asks for hundreds of columns or more, gets them with the cones.
 #[derive(Debug)]
 pub struct ClearCones {
     nodes: Vec<Node>,
@@ -256,7 +281,7 @@ impl ClearCones {
     }
 
     /// The certificates of cluster `k`'s faces (as `certificates`), once proved;
-    /// `faces` gives their apexes and unit axes when the proof is due. `triangles` must be
+    /// `faces` gives their apexes and unit axes when a proof is due. `triangles` must be
     /// the mesh given to [`new`](Self::new).
     pub fn of_cluster(
         &self,
@@ -273,16 +298,18 @@ impl ClearCones {
         // Sequential: a rayon job here could steal work that waits on this very cell.
         Some(self.proved[k].get_or_init(|| {
             let (apexes, axes) = faces();
-            certificates(triangles, &self.nodes, &apexes, &axes, self.max_angle).into_boxed_slice()
+            let (nodes, max_angle) = (&self.nodes, self.max_angle);
+            let cones = certificates(triangles, nodes, &apexes, &axes, max_angle, None);
+            certificates(triangles, nodes, &apexes, &axes, max_angle, Some(&cones)).into_boxed_slice()
         }))
     }
 }
 
-/// One face's certificate (see [`ClearCone`]): the largest angle `≤ max_angle` (less the
-/// margin) about `axis` that no triangle comes within, seen from `apex` (0 when none), and
-/// how far from the apex the cone of `max_angle` is clear. One traversal proves both: the
-/// cone narrows as triangles are found and prunes more, the reach falls and prunes by
-/// distance, and a node is visited while either may still change.
+/// One face's certificate (see [`ClearCone`]): with `Seek::Cone`, the largest angle
+/// `≤ max_angle` (less the margin) about `axis` that no triangle comes within, seen from
+/// `apex` (0 when none); with `Seek::Reach`, how far from the apex the cone of `max_angle`
+/// is clear. The cone narrows as triangles are found and prunes more; the reach falls and
+/// prunes by distance.
 ///
 /// Why the reach: a shadow segment to a device outside the face's clear cone still lies in
 /// the wide cone (condition 3 admits no wider one), and many such faces owe their narrow
@@ -292,19 +319,21 @@ impl ClearCones {
 /// The reach is the least lower bound of the distance from the apex over the triangles that
 /// may meet the wide cone, less a relative margin of 1e-6.
 ///
-/// `hints` holds triangles that narrowed a neighbouring face's cone, `nearest` the one that
-/// bounded its reach: tried first, they narrow this one early so the traversal prunes more
-/// (the answers, minima over all triangles, do not depend on the order); on return they
-/// hold this face's.
+/// `hints` come from the neighbouring face's proof and, on return, hold this one's.
 fn certify(
     triangles: &[[P3; 3]],
     nodes: &[Node],
     apex: &Point3<f64>,
     axis: &Vector3<f64>,
     max_angle: f64,
-    hints: &mut Vec<u32>,
-    nearest: &mut Option<u32>,
+    seek: Seek,
+    hints: &mut Hints,
 ) -> ClearCone {
+    if let Seek::Reach(known) = seek {
+        if known.reach > 0.0 {
+            return known;
+        }
+    }
     if nodes.is_empty() {
         return ClearCone {
             cos: (max_angle - MARGIN).cos(),
@@ -317,12 +346,16 @@ fn certify(
     // Both tested as `max_angle` wide at first: `Cone` widens every test by the margin.
     let wide = Cone::new(apex, axis, max_angle - MARGIN);
     let mut cone = Cone::new(apex, axis, max_angle - MARGIN);
-    // False once a triangle comes within angle 0: no cone, only the reach is sought.
-    let mut open = true;
-    // Sought no farther than `REACH_CAP` of the part's size: see there.
-    let mut reach = REACH_CAP * 2.0 * nodes[0].half.norm();
+    // The cone is sought while open: false once a triangle comes within angle 0.
+    let mut open = matches!(seek, Seek::Cone);
+    // The reach is sought (no farther than `REACH_CAP` of the part's size) while above 0.
+    let mut reach = match seek {
+        Seek::Cone => 0.0,
+        Seek::Reach(_) => REACH_CAP * 2.0 * nodes[0].half.norm(),
+    };
     let mut narrowed: Vec<u32> = Vec::new();
-    let previous = *nearest;
+    let previous = hints.nearest;
+    let mut nearest = previous;
     // Narrows the cone and lowers the reach by triangle `k`.
     // Narrows the cone by triangle `k` and, where `near` (its node may be nearer than the
     // reach), lowers the reach.
@@ -334,11 +367,12 @@ fn certify(
         if in_cone {
             let a = smallest_angle(t, apex, axis, max_angle) - MARGIN;
             if a < cone.alpha {
+                // Kept as a hint even when it closes the cone: it closes the neighbours' too.
+                narrowed.push(k);
                 if a <= 0.0 {
                     *open = false;
                 } else {
                     cone.narrow_to(a);
-                    narrowed.push(k);
                 }
             }
         }
@@ -347,11 +381,11 @@ fn certify(
             let d = distance_lower_bound(t, apex);
             if d < *reach {
                 *reach = d;
-                *nearest = Some(k);
+                nearest = Some(k);
             }
         }
     };
-    for &t in hints.iter() {
+    for &t in &hints.narrowed {
         meet(t, true, &mut cone, &mut open, &mut reach);
     }
     if let Some(t) = previous {
@@ -364,11 +398,15 @@ fn certify(
             break;
         }
         let node = &nodes[i];
-        if wide.misses(node) {
-            continue;
-        }
-        let near = node.distance_lower_bound(apex) < reach;
-        if !near && (!open || cone.misses(node)) {
+        // Visited for the cone where the narrowed cone may meet it, for the reach where it
+        // may be nearer than the reach and meet the wide cone (which the narrowed one, still
+        // wide, then also does); the cheap tests first.
+        let for_cone = open && !cone.misses(node);
+        let same = open && cone.alpha == wide.alpha;
+        let near = reach > 0.0
+            && node.distance_lower_bound(apex) < reach
+            && (for_cone || (!same && !wide.misses(node)));
+        if !(for_cone || near) {
             continue;
         }
         if node.second != 0 {
@@ -388,15 +426,21 @@ fn certify(
     }
     // The last few that narrowed it are the tightest.
     let keep = narrowed.len().saturating_sub(HINTS);
-    hints.clear();
-    hints.extend_from_slice(&narrowed[keep..]);
-    let whole = open && cone.alpha >= wide.alpha;
-    ClearCone {
-        cos: if open { cone.alpha.cos() } else { NO_CONE },
-        reach: if whole {
-            f64::INFINITY
-        } else {
-            (reach * (1.0 - 1e-6)).max(0.0)
+    hints.narrowed.clear();
+    hints.narrowed.extend_from_slice(&narrowed[keep..]);
+    hints.nearest = nearest;
+    match seek {
+        Seek::Cone => ClearCone {
+            cos: if open { cone.alpha.cos() } else { NO_CONE },
+            reach: if open && cone.alpha >= wide.alpha {
+                f64::INFINITY
+            } else {
+                0.0
+            },
+        },
+        Seek::Reach(known) => ClearCone {
+            cos: known.cos,
+            reach: (reach * (1.0 - 1e-6)).max(0.0),
         },
     }
 }
@@ -409,6 +453,16 @@ const REACH_CAP: f64 = 0.05;
 
 /// Triangles handed from one face's proof to the next.
 const HINTS: usize = 6;
+
+/// What one face's proof hands to the next: the triangles that narrowed its cone (the last
+/// [`HINTS`]) and the one that bounded its reach. Tried first, they narrow the neighbour's
+/// cone and lower its reach early, so its traversal prunes more (the answers, minima over
+/// all triangles, do not depend on the order).
+#[derive(Debug, Default)]
+struct Hints {
+    narrowed: Vec<u32>,
+    nearest: Option<u32>,
+}
 
 /// A lower bound of the distance from `p` to the triangle `t`: the larger of the distances
 /// to its plane and to its bounding ball about the centroid, each less its rounding.
@@ -560,22 +614,40 @@ mod tests {
         assert!(a > limit || (a - want).abs() < 1e-9, "{a} vs {want}");
     }
 
-    /// The certificate's claim, checked by the exact test: segments from the apex to random
-    /// points inside the certified cone are clear of every triangle.
-    #[test]
-    fn segments_inside_a_certified_cone_are_clear() {
+    fn random_direction(rng: &mut rand_chacha::ChaCha8Rng) -> Vector3<f64> {
+        Vector3::new(
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+        )
+        .normalize()
+    }
+
+    /// A mesh, face numbers, and those faces' start points and normals.
+    type StartPoints = (ShadowMesh, Vec<usize>, Vec<Point3<f64>>, Vec<Vector3<f64>>);
+
+    /// The gear's mesh, every `step`-th face, and those faces' start points and normals.
+    fn gear_start_points(step: usize) -> StartPoints {
         let s = crate::test_support::example_surface("gear");
         let mesh = ShadowMesh::indexed(
             s.vertices.iter().map(|p| [p.x, p.y, p.z]).collect(),
             s.triangles.clone(),
         );
         let eps = 1e-4 * s.diagonal();
-        let faces: Vec<usize> = (0..s.face_count()).step_by(7).collect();
-        let apexes: Vec<Point3<f64>> = faces
+        let faces: Vec<usize> = (0..s.face_count()).step_by(step).collect();
+        let apexes = faces
             .iter()
             .map(|&i| s.centroids[i] + s.normals[i] * eps)
             .collect();
-        let axes: Vec<Vector3<f64>> = faces.iter().map(|&i| s.normals[i]).collect();
+        let axes = faces.iter().map(|&i| s.normals[i]).collect();
+        (mesh, faces, apexes, axes)
+    }
+
+    /// The certificate's claim, checked by the exact test: segments from the apex to random
+    /// points inside the certified cone are clear of every triangle.
+    #[test]
+    fn segments_inside_a_certified_cone_are_clear() {
+        let (mesh, faces, apexes, axes) = gear_start_points(7);
         let triangles = mesh.triangles();
         let cosines: Vec<f64> = certificates(
             triangles,
@@ -583,6 +655,7 @@ mod tests {
             &apexes,
             &axes,
             61f64.to_radians(),
+            None,
         )
         .iter()
         .map(|c| c.cos)
@@ -592,12 +665,7 @@ mod tests {
         for (k, &c) in cosines.iter().enumerate() {
             let (apex, n) = (apexes[k], axes[k]);
             for _ in 0..8 {
-                let d = Vector3::<f64>::new(
-                    rng.random_range(-1.0..1.0),
-                    rng.random_range(-1.0..1.0),
-                    rng.random_range(-1.0..1.0),
-                )
-                .normalize();
+                let d = random_direction(&mut rng);
                 let far = apex + d * rng.random_range(0.05..0.8);
                 let inside = (far - apex).dot(&n) >= c * (far - apex).norm();
                 let clear = mesh.segment_clear_brute_force(&[far.x, far.y, far.z], &[apex.x, apex.y, apex.z]);
@@ -618,6 +686,26 @@ mod tests {
         let some = cosines.iter().filter(|&&c| c <= 1.0).count();
         assert!(some * 2 > cosines.len(), "{some} of {}", cosines.len());
     }
+    /// The cones, then their reaches, as a cluster gets them.
+    fn both_stages(
+        triangles: &[[P3; 3]],
+        apexes: &[Point3<f64>],
+        axes: &[Vector3<f64>],
+        max_angle: f64,
+    ) -> Vec<ClearCone> {
+        let nodes = hierarchy(triangles);
+        let cones = certificates(triangles, &nodes, apexes, axes, max_angle, None);
+        let reached = certificates(triangles, &nodes, apexes, axes, max_angle, Some(&cones));
+        for (c, r) in cones.iter().zip(&reached) {
+            assert_eq!(c.cos, r.cos, "the reach keeps the cone");
+            assert!(
+                c.reach == 0.0 || c.reach == r.reach,
+                "a whole cone's reach is infinite"
+            );
+        }
+        reached
+    }
+
     /// A floor with a wall 1 away: the cone about the floor's normal narrows to the wall's
     /// top edge (20 up, so atan(1/20)), and the wide cone is clear out to the wall.
     #[test]
@@ -632,25 +720,13 @@ mod tests {
         ];
         let triangles: Vec<[P3; 3]> = floor.into_iter().chain(wall).collect();
         let apex = Point3::new(0.0, 0.0, 1e-3);
-        let c = certificates(
-            &triangles,
-            &hierarchy(&triangles),
-            &[apex],
-            &[Vector3::z()],
-            61f64.to_radians(),
-        )[0];
+        let c = both_stages(&triangles, &[apex], &[Vector3::z()], 61f64.to_radians())[0];
         let alpha = c.cos.acos();
         let want = (1.0f64).atan2(20.0 - 1e-3);
         assert!(alpha < want && alpha > want - 1e-6, "{alpha} vs {want}");
         assert!(c.reach < 1.0 && c.reach > 0.999, "{}", c.reach);
         // Without the wall the whole wide cone is clear.
-        let c = certificates(
-            &triangles[..2],
-            &hierarchy(&triangles[..2]),
-            &[apex],
-            &[Vector3::z()],
-            61f64.to_radians(),
-        )[0];
+        let c = both_stages(&triangles[..2], &[apex], &[Vector3::z()], 61f64.to_radians())[0];
         assert_eq!(c.reach, f64::INFINITY);
         assert!((c.cos.acos() - (61f64.to_radians() - MARGIN)).abs() < 1e-12);
     }
@@ -659,21 +735,10 @@ mod tests {
     /// cone and shorter than the reach are clear of every triangle.
     #[test]
     fn segments_within_a_certified_reach_are_clear() {
-        let s = crate::test_support::example_surface("gear");
-        let mesh = ShadowMesh::indexed(
-            s.vertices.iter().map(|p| [p.x, p.y, p.z]).collect(),
-            s.triangles.clone(),
-        );
-        let eps = 1e-4 * s.diagonal();
-        let faces: Vec<usize> = (0..s.face_count()).step_by(3).collect();
-        let apexes: Vec<Point3<f64>> = faces
-            .iter()
-            .map(|&i| s.centroids[i] + s.normals[i] * eps)
-            .collect();
-        let axes: Vec<Vector3<f64>> = faces.iter().map(|&i| s.normals[i]).collect();
+        let (mesh, faces, apexes, axes) = gear_start_points(3);
         let triangles = mesh.triangles();
         let max_angle = 61f64.to_radians();
-        let certified = certificates(triangles, &hierarchy(triangles), &apexes, &axes, max_angle);
+        let certified = both_stages(triangles, &apexes, &axes, max_angle);
         let wide_cos = (max_angle - MARGIN).cos();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
         let (mut bounded, mut checked) = (0, 0);
@@ -684,12 +749,7 @@ mod tests {
             bounded += 1;
             let (apex, n) = (apexes[k], axes[k]);
             for _ in 0..8 {
-                let d = Vector3::<f64>::new(
-                    rng.random_range(-1.0..1.0),
-                    rng.random_range(-1.0..1.0),
-                    rng.random_range(-1.0..1.0),
-                )
-                .normalize();
+                let d = random_direction(&mut rng);
                 if d.dot(&n) < wide_cos {
                     continue;
                 }
