@@ -244,8 +244,8 @@ fn certificates(
 ///
 /// The reaches cost about what the cones cost (a second descent per face that has no whole
 /// cone) and spare only part of some traversals: measured on the rabbit, a matrix of 50
-/// poses takes some 30 % longer with them and one of 1 000 some 20 % less, and refinement a
-/// third less per evaluation. Proving them later (after 16, 32 or 48 uses of a cluster) lost
+/// poses takes some 20 % longer with them, one of 200 as long, one of 1 000 up to a quarter
+/// less, and refinement a quarter less per evaluation. Proving them later (after 16, 32 or 48 uses of a cluster) lost
 /// most of that gain without winning back the 50 poses, so every plan, whose refinement or
 /// pool asks for hundreds of columns or more, gets them with the cones.
 #[derive(Debug)]
@@ -356,7 +356,6 @@ fn certify(
     let mut narrowed: Vec<u32> = Vec::new();
     let previous = hints.nearest;
     let mut nearest = previous;
-    // Narrows the cone and lowers the reach by triangle `k`.
     // Narrows the cone by triangle `k` and, where `near` (its node may be nearer than the
     // reach), lowers the reach.
     let mut meet = |k: u32, near: bool, cone: &mut Cone, open: &mut bool, reach: &mut f64| {
