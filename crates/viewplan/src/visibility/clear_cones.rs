@@ -252,6 +252,8 @@ fn certificates(
 pub struct ClearCones {
     nodes: Vec<Node>,
     max_angle: f64,
+    /// See [`wide_cos`](Self::wide_cos).
+    wide_cos: f64,
     uses: Vec<AtomicU32>,
     proved: Vec<OnceLock<Box<[ClearCone]>>>,
 }
@@ -263,6 +265,7 @@ impl ClearCones {
         ClearCones {
             nodes: hierarchy(triangles),
             max_angle,
+            wide_cos: (capped(max_angle) - MARGIN).cos(),
             uses: (0..clusters).map(|_| AtomicU32::new(0)).collect(),
             proved: (0..clusters).map(|_| OnceLock::new()).collect(),
         }
@@ -277,7 +280,7 @@ impl ClearCones {
     /// segment from an apex to a point `x` with `(x − apex)·axis ≥ wide_cos·|x − apex|` lies
     /// in it.
     pub fn wide_cos(&self) -> f64 {
-        (capped(self.max_angle) - MARGIN).cos()
+        self.wide_cos
     }
 
     /// The certificates of cluster `k`'s faces (as `certificates`), once proved;
@@ -463,21 +466,35 @@ struct Hints {
     nearest: Option<u32>,
 }
 
-/// A lower bound of the distance from `p` to the triangle `t`: the larger of the distances
-/// to its plane and to its bounding ball about the centroid, each less its rounding.
-fn distance_lower_bound(t: &[P3; 3], p: &Point3<f64>) -> f64 {
-    let w = t.map(|c| Point3::from(c) - p);
-    let scale = w.iter().map(|v| v.amax()).fold(0.0, f64::max);
-    let normal = (w[1] - w[0]).cross(&(w[2] - w[0]));
+/// The distance from `p` to the triangle `t`, bounded below by the larger of the distances
+/// to its plane and to its bounding ball about the centroid (before their rounding; NaN for
+/// NaN corners).
+fn distance_bound(t: &[P3; 3], p: &Point3<f64>) -> f64 {
+    let e1 = Vector3::from(t[1]) - Vector3::from(t[0]);
+    let e2 = Vector3::from(t[2]) - Vector3::from(t[0]);
+    let normal = e1.cross(&e2);
     let to_plane = if normal.norm() > 0.0 {
-        (w[0].dot(&normal) / normal.norm()).abs()
+        ((Point3::from(t[0]) - p).dot(&normal) / normal.norm()).abs()
     } else {
         0.0
     };
-    let centre = (w[0] + w[1] + w[2]) / 3.0;
-    let radius = w.iter().map(|v| (v - centre).norm()).fold(0.0, f64::max);
-    let to_ball = centre.norm() - radius * (1.0 + 1e-9);
-    let lb = to_plane.max(to_ball) - 1e-12 * scale;
+    let centre = Point3::from([0, 1, 2].map(|k| (t[0][k] + t[1][k] + t[2][k]) / 3.0));
+    let radius = t
+        .iter()
+        .map(|c| (Point3::from(*c) - centre).norm())
+        .fold(0.0, f64::max);
+    let to_ball = (centre - p).norm() - radius * (1.0 + 1e-9);
+    to_plane.max(to_ball)
+}
+
+/// A lower bound of the distance from `p` to the triangle `t`: [`distance_bound`] less its
+/// rounding, 0 where it is not a number.
+fn distance_lower_bound(t: &[P3; 3], p: &Point3<f64>) -> f64 {
+    let scale = t
+        .iter()
+        .map(|c| (Point3::from(*c) - p).amax())
+        .fold(0.0, f64::max);
+    let lb = distance_bound(t, p) - 1e-12 * scale;
     if lb.is_nan() {
         0.0
     } else {
@@ -499,21 +516,7 @@ fn smallest_angle(t: &[P3; 3], apex: &Point3<f64>, axis: &Vector3<f64>, max_angl
     // Points within angle `max_angle` have `h ≥ |x − apex|·cos(max_angle)`. A lower bound
     // `lb` of the triangle's distance from the apex makes `h ≥ h_min = lb·cos/2` hold for all
     // of them, so clipping the triangle to `h ≥ h_min` loses none.
-    let e1 = Vector3::from(t[1]) - Vector3::from(t[0]);
-    let e2 = Vector3::from(t[2]) - Vector3::from(t[0]);
-    let normal = e1.cross(&e2);
-    let to_plane = if normal.norm() > 0.0 {
-        (w[0].dot(&normal) / normal.norm()).abs()
-    } else {
-        0.0
-    };
-    let centre = Point3::from([0, 1, 2].map(|k| (t[0][k] + t[1][k] + t[2][k]) / 3.0));
-    let radius = t
-        .iter()
-        .map(|c| (Point3::from(*c) - centre).norm())
-        .fold(0.0, f64::max);
-    let to_ball = (centre - apex).norm() - radius * (1.0 + 1e-9);
-    let lb = to_plane.max(to_ball);
+    let lb = distance_bound(t, apex);
     if lb.is_nan() || lb <= 1e-9 * scale {
         return 0.0;
     }

@@ -37,8 +37,6 @@ pub struct Visibility {
     part_ball: (Point3<f64>, f64),
     /// Per cluster, its faces' certified clear cones (`clear_cones`), proved lazily.
     clear_cones: ClearCones,
-    /// `clear_cones.wide_cos()`: segments in the wide cone use a face's clear reach.
-    wide_cos: f64,
     eps: f64,
     camera: ViewCone,
     projector: Option<(ViewCone, Pose)>,
@@ -78,7 +76,6 @@ impl Visibility {
             centroids: surface.centroids.clone(),
             normals: surface.normals.clone(),
             clusters,
-            wide_cos: clear_cones.wide_cos(),
             clear_cones,
             part_ball: (
                 surface.bbox_center(),
@@ -166,7 +163,7 @@ impl Visibility {
         let u = from - to;
         let (along, length) = (u.dot(normal), u.norm());
         let of_part = along >= cone.cos * length
-            || if cone.reach > 0.0 && along >= self.wide_cos * length {
+            || if cone.reach > 0.0 && along >= self.clear_cones.wide_cos() * length {
                 self.shadow.segment_clear_beyond(from, to, cone.reach)
             } else {
                 self.shadow.segment_clear(from, to)
