@@ -6,7 +6,8 @@
 //! - [`view_cone`]: conditions 1–2 (depth of field, image bounds) for one device.
 //! - [`face_clusters`]: the faces in BVH leaf order, in clusters a pose can cull at once.
 //! - [`segment_triangle`], [`segment_bvh`]: condition 4, shadow segments decided exactly.
-//! - [`clear_cones`]: per face, directions in which condition 4 certainly holds.
+//! - [`clear_cones`]: per face, directions in which condition 4 certainly holds (proved by
+//!   descending `cone_hierarchy`).
 //! - [`predicate`]: conditions 1–5 for one face and one pose, a column, a matrix.
 //! - [`matrix`]: `V`, one bit column per pose.
 //! - [`coverage`]: `COV` by face count and by area over the inspectable set.
@@ -19,6 +20,7 @@ pub mod box_hierarchy;
 pub mod bvh;
 pub mod cad_face_coverage;
 pub mod clear_cones;
+mod cone_hierarchy;
 pub mod coverage;
 pub mod face_clusters;
 pub mod matrix;
