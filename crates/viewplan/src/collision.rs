@@ -15,7 +15,7 @@ use parry3d::shape::SharedShape;
 
 use crate::geometry::Pose;
 use crate::mesh::MeshError;
-use crate::mesh_distance::{gilbert_bound, MeshDistance};
+use crate::mesh_distance::{gilbert_bound, MeshDistance, Stop};
 use crate::shape::{Shape, ShapeMesh};
 
 /// Converts a pose to parry's (f32) type.
@@ -336,7 +336,10 @@ impl CollisionModel {
                 continue;
             }
             let (pa, pb) = (to_parry(&poses[a]), to_parry(&poses[b]));
-            if let Some(d) = self.hull_lower_bound(poses, &spheres, a, b) {
+            // A bound that settles the pair with a step no shorter than the best so far
+            // leaves the result as it is, whatever more of Gilbert's steps would add.
+            let leaves_best = |d: f64| settled(d, best) && step(d) >= best;
+            if let Some(d) = self.hull_lower_bound(poses, &spheres, a, b, &Stop::When(&leaves_best)) {
                 if settled(d, best) {
                     best = best.min(step(d));
                     continue;
@@ -408,11 +411,9 @@ impl CollisionModel {
         let beyond = self.clearance + APART_SLACK;
         sphere_gap(&spheres[a], &spheres[b]) > beyond
             || self
-                .hull_lower_bound(poses, spheres, a, b)
+                .hull_lower_bound(poses, spheres, a, b, &Stop::Above(beyond))
                 .is_some_and(|d| d > beyond)
-            || self
-                .mesh_lower_bound(&to_parry(&poses[a]), a, &to_parry(&poses[b]), b)
-                .is_some_and(|d| d > beyond)
+            || self.mesh_farther_than(&to_parry(&poses[a]), a, &to_parry(&poses[b]), b, beyond)
     }
 
     /// A lower bound on the distance between bodies `a` and `b` at `poses`, from the bodies'
@@ -433,6 +434,7 @@ impl CollisionModel {
         spheres: &[(nalgebra::Point3<f64>, f64)],
         a: usize,
         b: usize,
+        stop: &Stop,
     ) -> Option<f64> {
         // Both bodies need a support map: a mesh's hull points, or parry's for a convex shape.
         let has_support =
@@ -456,6 +458,7 @@ impl CollisionModel {
             &|d| support(a, d),
             &|d| support(b, d),
             GILBERT_STEPS,
+            stop,
         ))
     }
 
@@ -468,6 +471,19 @@ impl CollisionModel {
             (Some(search), None) => search.lower_bound(pa, sb, pb),
             (None, Some(search)) => search.lower_bound(pb, sa, pa),
             _ => None,
+        }
+    }
+
+    /// Does the mesh's certified bound prove bodies `a` and `b` (the part's mesh and a convex
+    /// body, one of each) farther apart than `distance`? The answer of
+    /// [`mesh_lower_bound`](Self::mesh_lower_bound), from a search that opens no box beyond
+    /// `distance` ([`MeshDistance::farther_than`]). False for other pairs.
+    fn mesh_farther_than(&self, pa: &PPose, a: usize, pb: &PPose, b: usize, distance: f64) -> bool {
+        let (sa, sb) = (&*self.bodies[a].shape.0, &*self.bodies[b].shape.0);
+        match (&self.mesh_searches[a], &self.mesh_searches[b]) {
+            (Some(search), None) => search.farther_than(pa, sb, pb, distance),
+            (None, Some(search)) => search.farther_than(pb, sa, pa, distance),
+            _ => false,
         }
     }
 
@@ -705,7 +721,9 @@ mod tests {
             // the mesh within it (parry's `distance` on a mesh is no reference: it returned 0
             // for a box 0.5 mm clear of the gear's hull).
             let (pa, pb) = (to_parry(&poses[0]), to_parry(&poses[1]));
-            let bound = m.hull_lower_bound(&poses, &m.spheres(&poses), 0, 1).unwrap();
+            let bound = m
+                .hull_lower_bound(&poses, &m.spheres(&poses), 0, 1, &Stop::When(&|_| false))
+                .unwrap();
             if bound > 1e-6 {
                 let within = closest_points(
                     &pa,
