@@ -465,19 +465,12 @@ mod tests {
     /// threshold ([`Stop::When`]); a ball against a box, at distances from touching to metres.
     #[test]
     fn an_iteration_stopped_early_answers_as_the_full_one() {
-        let (centre, half) = (Vector3::zeros(), Vector3::new(1.0, 2.0, 0.5));
-        let box_support = |d: &Vector3<f64>| half.zip_map(d, |h, d| if d >= 0.0 { h } else { -h });
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(21);
         let (mut stopped, mut above, mut below) = (0, 0, 0);
         for _ in 0..500 {
-            let c = Vector3::new(
-                rng.random_range(-4.0..4.0),
-                rng.random_range(-4.0..4.0),
-                rng.random_range(-4.0..4.0),
-            );
-            let r = rng.random_range(0.1..1.0);
+            let (c, r) = random_ball(&mut rng, 4.0);
             let support = |d: &Vector3<f64>| c + d.normalize() * r;
-            let bound = |stop: &Stop| gilbert_bound(&c, &centre, &support, &box_support, 32, stop);
+            let bound = |stop: &Stop| gilbert_bound(&c, &Vector3::zeros(), &support, &box_support, 32, stop);
             let full = bound(&Stop::When(&|_| false));
             let distance = rng.random_range(0.0..2.0);
             let early = bound(&Stop::Above(distance));
@@ -507,26 +500,33 @@ mod tests {
         );
     }
 
+    /// The half extents of the box centred at the origin that the ball tests measure against.
+    const BOX_HALF: Vector3<f64> = Vector3::new(1.0, 2.0, 0.5);
+
+    /// The support of the box of [`BOX_HALF`]: its corner farthest along `d`.
+    fn box_support(d: &Vector3<f64>) -> Vector3<f64> {
+        BOX_HALF.zip_map(d, |h, d| if d >= 0.0 { h } else { -h })
+    }
+
+    /// A ball's centre, in the cube of half side `reach` about the origin, and its radius.
+    fn random_ball(rng: &mut rand_chacha::ChaCha8Rng, reach: f64) -> (Vector3<f64>, f64) {
+        let c = Vector3::from_fn(|_, _| rng.random_range(-reach..reach));
+        (c, rng.random_range(0.1..1.0))
+    }
+
     #[test]
     fn box_bounds_never_exceed_the_distance_to_the_box() {
         // A box against a ball (support: centre + r·d/|d|): the exact distance is known.
-        let (centre, half) = (Vector3::zeros(), Vector3::new(1.0, 2.0, 0.5));
-        let box_support = |d: &Vector3<f64>| half.zip_map(d, |h, d| if d >= 0.0 { h } else { -h });
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
         let (mut within_a_tenth, mut apart) = (0, 0);
         for _ in 0..500 {
-            let c = Vector3::new(
-                rng.random_range(-5.0..5.0),
-                rng.random_range(-5.0..5.0),
-                rng.random_range(-5.0..5.0),
-            );
-            let r = rng.random_range(0.1..1.0);
+            let (c, r) = random_ball(&mut rng, 5.0);
             let support = |d: &Vector3<f64>| c + d.normalize() * r;
-            let nearest = c.zip_map(&half, |x, h| x.clamp(-h, h));
+            let nearest = c.zip_map(&BOX_HALF, |x, h| x.clamp(-h, h));
             let exact = ((c - nearest).norm() - r).max(0.0);
             let bound = gilbert_bound(
                 &c,
-                &centre,
+                &Vector3::zeros(),
                 &support,
                 &box_support,
                 NODE_STEPS,
