@@ -116,8 +116,7 @@ impl MeshDistance {
         let t = pos12.translation;
         let inside = Vector3::new(t.x as f64, t.y as f64, t.z as f64);
         let box_bound = |node: &Node, best: f64| {
-            let box_support =
-                |d: &Vector3<f64>| node.centre + node.half.zip_map(d, |h, d| if d >= 0.0 { h } else { -h });
+            let box_support = |d: &Vector3<f64>| node.centre + box_corner_along(&node.half, d);
             let decided = |d: f64| d >= best || d > cap;
             gilbert_bound(
                 &inside,
@@ -166,12 +165,10 @@ impl MeshDistance {
                     );
                     best = best.min(bound);
                 }
-                if best <= cap {
+                if cap.is_finite() && best <= cap {
                     // The result can only be smaller: within `cap`, which is all a capped
                     // search asks.
-                    if cap.is_finite() {
-                        return Some(best);
-                    }
+                    return Some(best);
                 }
                 continue;
             }
@@ -242,6 +239,12 @@ fn build(corners: &[[Vector3<f64>; 3]], order: &mut [u32], start: usize, nodes: 
     build(corners, first, start, nodes);
     nodes[me].second = nodes.len() as u32;
     build(corners, second, start + mid, nodes);
+}
+
+/// The corner of the origin-centred box of half extents `half` farthest along `d`: the box's
+/// support.
+fn box_corner_along(half: &Vector3<f64>, d: &Vector3<f64>) -> Vector3<f64> {
+    half.zip_map(d, |h, d| if d >= 0.0 { h } else { -h })
 }
 
 /// When [`gilbert_bound`] may stop before its steps run out: its callers ask a question of
@@ -503,9 +506,9 @@ mod tests {
     /// The half extents of the box centred at the origin that the ball tests measure against.
     const BOX_HALF: Vector3<f64> = Vector3::new(1.0, 2.0, 0.5);
 
-    /// The support of the box of [`BOX_HALF`]: its corner farthest along `d`.
+    /// The support of the box of [`BOX_HALF`].
     fn box_support(d: &Vector3<f64>) -> Vector3<f64> {
-        BOX_HALF.zip_map(d, |h, d| if d >= 0.0 { h } else { -h })
+        box_corner_along(&BOX_HALF, d)
     }
 
     /// A ball's centre, in the cube of half side `reach` about the origin, and its radius.

@@ -8,68 +8,19 @@
 
 use std::collections::HashSet;
 
-use nalgebra::{Translation3, UnitQuaternion, Vector3};
-use parry3d::math::{Pose as PPose, Rot3, Vector as PVec};
+use parry3d::math::{Pose as PPose, Vector as PVec};
 use parry3d::query::{closest_points, ClosestPoints};
 use parry3d::shape::SharedShape;
 
 use crate::geometry::Pose;
-use crate::mesh::MeshError;
 use crate::mesh_distance::{gilbert_bound, MeshDistance, Stop};
-use crate::shape::{Shape, ShapeMesh};
 
-/// Converts a pose to parry's (f32) type.
-pub fn to_parry(p: &Pose) -> PPose {
-    let t = p.translation.vector;
-    let q = p.rotation.quaternion();
-    PPose::from_parts(
-        PVec::new(t.x as f32, t.y as f32, t.z as f32),
-        Rot3::from_xyzw(q.i as f32, q.j as f32, q.k as f32, q.w as f32),
-    )
-}
+mod collider;
+mod mesh_hull;
 
-/// A shape parry cannot use.
-#[derive(Debug, thiserror::Error)]
-pub enum ColliderError {
-    #[error(transparent)]
-    Mesh(#[from] MeshError),
-    #[error("{0}: cannot build a convex hull of this mesh (flat or degenerate)")]
-    NoHull(String),
-}
-
-/// parry's cylinders run along y; ours (and URDF's) along z.
-fn z_to_y() -> Pose {
-    Pose::from_parts(
-        Translation3::identity(),
-        UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_2),
-    )
-}
-
-/// The parry collider of a shape and the extra pose it needs in the shape's frame. Primitive
-/// shapes stay primitives; a mesh becomes its convex hull (conservative). `mesh` holds a mesh
-/// shape's triangles when the caller has loaded them already.
-pub fn collider(shape: &Shape, mesh: Option<&ShapeMesh>) -> Result<(SharedShape, Pose), ColliderError> {
-    let f = |v: f64| v as f32;
-    Ok(match shape {
-        Shape::Box { size } => (
-            SharedShape::cuboid(0.5 * f(size[0]), 0.5 * f(size[1]), 0.5 * f(size[2])),
-            Pose::identity(),
-        ),
-        Shape::Cylinder { radius, length } => (SharedShape::cylinder(0.5 * f(*length), f(*radius)), z_to_y()),
-        Shape::Sphere { radius } => (SharedShape::ball(f(*radius)), Pose::identity()),
-        Shape::Mesh { path, scale } => {
-            let m = ShapeMesh::or_load(mesh, path, scale)?;
-            let points: Vec<PVec> = m
-                .vertices
-                .iter()
-                .map(|p| PVec::new(f(p.x), f(p.y), f(p.z)))
-                .collect();
-            let hull = SharedShape::convex_hull(&points)
-                .ok_or_else(|| ColliderError::NoHull(path.display().to_string()))?;
-            (hull, Pose::identity())
-        }
-    })
-}
+use collider::to_f64;
+pub use collider::{collider, to_parry, ColliderError};
+use mesh_hull::MeshHull;
 
 /// A solid in the collision model.
 #[derive(Clone)]
@@ -102,102 +53,6 @@ pub struct CollisionModel {
     mesh_searches: Vec<Option<MeshDistance>>,
 }
 
-/// The extreme points of a triangle-mesh body (its convex hull's vertices, in the body's
-/// frame): the mesh's support in any direction is theirs, so a separating direction gives a
-/// lower bound on the distance to the mesh from a few hundred dot products instead of a
-/// search of its triangles.
-///
-/// parry's distance query on its own hull is not used: on the built-in gear it put a mesh
-/// vertex 7.4 mm from the hull although the hull holds it (their supports agree in every
-/// direction tried), and a box 6.5 mm farther from the hull than from the mesh — a bound
-/// above the distance it bounds. Only quickhull's points are used, through support points,
-/// once verified in f64 (a closed surface with every hull vertex and every mesh vertex
-/// behind every facet's plane); where that fails, the mesh's bounding-box corners (exact,
-/// looser) stand in for them.
-#[derive(Clone, Debug)]
-struct MeshHull {
-    points: Vec<nalgebra::Vector3<f64>>,
-}
-
-impl MeshHull {
-    fn of(mesh: &parry3d::shape::TriMesh) -> MeshHull {
-        let vertices = mesh.vertices();
-        let verified = parry3d::transformation::try_convex_hull(vertices)
-            .ok()
-            .filter(|(hull, triangles)| holds_all(hull, triangles, vertices));
-        let points = match verified {
-            Some((hull, _)) => hull.iter().map(to_f64).collect(),
-            None => {
-                let b = mesh.local_aabb();
-                let (lo, hi) = (to_f64(&b.mins), to_f64(&b.maxs));
-                (0..8)
-                    .map(|k| {
-                        nalgebra::Vector3::from_fn(
-                            |axis, _| if k >> axis & 1 == 0 { lo[axis] } else { hi[axis] },
-                        )
-                    })
-                    .collect()
-            }
-        };
-        MeshHull { points }
-    }
-
-    /// The point of the mesh farthest along `d` (object frame) with the body at `pose`.
-    fn support(&self, pose: &Pose, d: &nalgebra::Vector3<f64>) -> nalgebra::Vector3<f64> {
-        let local = pose.rotation.inverse() * d;
-        let best = self
-            .points
-            .iter()
-            .max_by(|a, b| a.dot(&local).total_cmp(&b.dot(&local)))
-            .expect("a hull has points");
-        // A point: translated as well as turned.
-        (pose * nalgebra::Point3::from(*best)).coords
-    }
-}
-
-/// True when `triangles` over `vertices` form a closed surface with every one of `vertices`
-/// and `points` behind (or on) the plane of every triangle, oriented away from the hull's
-/// centroid — then the surface bounds a convex polyhedron holding all of `points`. In f64,
-/// where the planes of f32 corners are exact to ~1e-16 of their size: a point may stand
-/// out by at most 1e-12 of the hull's size.
-fn holds_all(vertices: &[PVec], triangles: &[[u32; 3]], points: &[PVec]) -> bool {
-    if vertices.len() < 4 || triangles.len() < 4 {
-        return false;
-    }
-    let mut edges: std::collections::HashMap<(u32, u32), u32> = std::collections::HashMap::new();
-    for t in triangles {
-        for k in 0..3 {
-            *edges.entry(ordered(t[k], t[(k + 1) % 3])).or_default() += 1;
-        }
-    }
-    if edges.values().any(|&n| n != 2) {
-        return false;
-    }
-    let centroid = vertices.iter().map(to_f64).sum::<nalgebra::Vector3<f64>>() / vertices.len() as f64;
-    let size = vertices
-        .iter()
-        .map(|v| (to_f64(v) - centroid).norm())
-        .fold(0.0, f64::max);
-    let tolerance = 1e-12 * size.max(1e-9);
-    triangles.iter().all(|t| {
-        let [a, b, c] = t.map(|i| to_f64(&vertices[i as usize]));
-        let mut n = (b - a).cross(&(c - a));
-        let len = n.norm();
-        if len <= 0.0 {
-            // A degenerate facet bounds nothing; its neighbours' planes do.
-            return true;
-        }
-        n /= len;
-        if n.dot(&(centroid - a)) > 0.0 {
-            n = -n;
-        }
-        vertices
-            .iter()
-            .chain(points)
-            .all(|p| n.dot(&(to_f64(p) - a)) <= tolerance)
-    })
-}
-
 /// Steps of the iteration behind [`CollisionModel::hull_lower_bound`]: enough for its
 /// certificate to come within micrometres of the distance between bodies a few centimetres
 /// apart; each step costs one pass over the hull's points.
@@ -216,11 +71,6 @@ fn sphere_gap(a: &(nalgebra::Point3<f64>, f64), b: &(nalgebra::Point3<f64>, f64)
 
 fn ordered<T: Ord + Copy>(a: T, b: T) -> (T, T) {
     (a.min(b), a.max(b))
-}
-
-/// A parry (f32) vector in f64.
-fn to_f64(v: &PVec) -> nalgebra::Vector3<f64> {
-    nalgebra::Vector3::new(v.x as f64, v.y as f64, v.z as f64)
 }
 
 impl CollisionModel {
@@ -513,6 +363,8 @@ impl CollisionModel {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::shape::{Shape, ShapeMesh};
+    use nalgebra::{Translation3, UnitQuaternion, Vector3};
 
     #[test]
     fn cylinder_collider_runs_along_z() {
