@@ -253,12 +253,17 @@ fn box_corner_along(half: &Vector3<f64>, d: &Vector3<f64>) -> Vector3<f64> {
 #[derive(Clone, Copy)]
 pub(crate) enum Stop<'a> {
     /// At the first bound for which this holds: it must answer the caller as every larger
-    /// bound would (hold for every bound above one it holds for). `When(&|_| false)`: every
-    /// step is taken (unless the iteration converges), the value itself matters.
+    /// bound would (hold for every bound above one it holds for). [`Stop::NEVER`] never holds.
     When(&'a dyn Fn(f64) -> bool),
     /// The caller asks only whether the bound exceeds this distance: once it does, or once it
     /// certainly never will.
     Above(f64),
+}
+
+#[cfg(test)]
+impl Stop<'static> {
+    /// Every step is taken (unless the iteration converges): the value itself matters.
+    pub(crate) const NEVER: Stop<'static> = Stop::When(&|_| false);
 }
 
 impl Stop<'_> {
@@ -474,7 +479,7 @@ mod tests {
             let (c, r) = random_ball(&mut rng, 4.0);
             let support = |d: &Vector3<f64>| c + d.normalize() * r;
             let bound = |stop: &Stop| gilbert_bound(&c, &Vector3::zeros(), &support, &box_support, 32, stop);
-            let full = bound(&Stop::When(&|_| false));
+            let full = bound(&Stop::NEVER);
             let distance = rng.random_range(0.0..2.0);
             let early = bound(&Stop::Above(distance));
             assert_eq!(
@@ -533,7 +538,7 @@ mod tests {
                 &support,
                 &box_support,
                 NODE_STEPS,
-                &Stop::When(&|_| false),
+                &Stop::NEVER,
             );
             assert!(bound <= exact + 1e-12, "{bound} > {exact}");
             if exact > 0.0 {

@@ -574,7 +574,7 @@ mod tests {
             // for a box 0.5 mm clear of the gear's hull).
             let (pa, pb) = (to_parry(&poses[0]), to_parry(&poses[1]));
             let bound = m
-                .hull_lower_bound(&poses, &m.spheres(&poses), 0, 1, &Stop::When(&|_| false))
+                .hull_lower_bound(&poses, &m.spheres(&poses), 0, 1, &Stop::NEVER)
                 .unwrap();
             if bound > 1e-6 {
                 let within = closest_points(

@@ -247,7 +247,7 @@ fn solve_full(unique: Vec<BitSet>, model: Model, opts: &CoverOptions) -> CoverSo
     });
     let exact = opts.exact.then(|| {
         // The LP's optimum rounded up bounds every cover from below.
-        let at_least = (sol.lp_bound - 1e-6).ceil().max(0.0) as usize;
+        let at_least = poses_at_least(sol.lp_bound);
         let how = ilp::Solve::ilp(seconds_left(opts.time_limit, t0));
         let start = row_generation::Start {
             known: greedy_cover.clone(),
@@ -363,11 +363,19 @@ fn finish(
     sol
 }
 
-/// `(|chosen| − ⌈bound⌉) / |chosen|`: the cover size is an integer, so any lower bound rounds
-/// up; 0 for an empty cover.
+/// The fewest poses a cover can have given a lower `bound` on its size (an LP optimum or a
+/// solver's dual bound): the size is a whole number, so the bound rounds up — after a
+/// tolerance of 1e-6 for the solver's rounding, so that an LP optimum of 16.0000001 still
+/// allows 16.
+pub(crate) fn poses_at_least(bound: f64) -> usize {
+    (bound - 1e-6).ceil().max(0.0) as usize
+}
+
+/// `(|chosen| − ⌈bound⌉) / |chosen|` (the bound rounded by [`poses_at_least`]); 0 for an
+/// empty cover.
 pub(crate) fn gap(chosen: usize, bound: f64) -> f64 {
     let k = chosen as f64;
-    let bound = (bound - 1e-6).ceil().max(0.0);
+    let bound = poses_at_least(bound) as f64;
     if k > 0.0 {
         ((k - bound) / k).max(0.0)
     } else {

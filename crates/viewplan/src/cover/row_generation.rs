@@ -24,10 +24,10 @@
 
 use crate::bitset::BitSet;
 
-use super::covers;
 use super::greedy::greedy;
 use super::ilp::{self, Search, Solve};
 use super::repair;
+use super::{covers, poses_at_least};
 
 /// Rows seen by the fewest poses in the first subset (with the LP's binding rows): on the
 /// rabbit's WS-1000 covers, these 300 alone were solved in 0.05 s and left 2 000–2 600 rows
@@ -128,8 +128,7 @@ pub(crate) fn full_cover_in_rounds(
         }
         if !found.optimal {
             // Stopped by the time limit with a cover of the subset: the deadline has passed.
-            let bound = (found.dual_bound - 1e-6).ceil().max(0.0) as usize;
-            state.lower = state.lower.max(bound);
+            state.lower = state.lower.max(poses_at_least(found.dual_bound));
             return state.end(false);
         }
         state.lower = state.lower.max(found.chosen.len());

@@ -19,7 +19,10 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use super::face_prices::face_prices_in_pool;
-use super::{gap, required_faces, seconds_left, solve_directly, CoverOptions, CoverSolution, CoverStatus};
+use super::{
+    gap, poses_at_least, required_faces, seconds_left, solve_directly, CoverOptions, CoverSolution,
+    CoverStatus,
+};
 use crate::bitset::BitSet;
 use crate::visibility::VisibilityMatrix;
 
@@ -163,7 +166,7 @@ fn sift(
     chosen.sort_unstable();
     greedy.sort_unstable();
     let bound = lp_bound.unwrap_or(0.0);
-    let proven = lp_bound.is_some_and(|b| chosen.len() as f64 <= (b - 1e-6).ceil());
+    let proven = lp_bound.is_some_and(|b| chosen.len() <= poses_at_least(b));
     let status = if required == 0 {
         CoverStatus::Empty
     } else if proven {
@@ -389,7 +392,7 @@ mod tests {
             );
             let seen = m.union(&sifted.chosen);
             assert!(seen.count() >= required);
-            assert!(sifted.chosen.len() as f64 >= (sifted.lp_bound - 1e-6).ceil());
+            assert!(sifted.chosen.len() >= poses_at_least(sifted.lp_bound));
         }
     }
 }
