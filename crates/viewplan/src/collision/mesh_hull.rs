@@ -4,6 +4,7 @@
 use parry3d::math::Vector as PVec;
 
 use super::collider::to_f64;
+use super::ordered;
 use crate::geometry::Pose;
 
 /// The extreme points of a triangle-mesh body (its convex hull's vertices, in the body's
@@ -71,9 +72,7 @@ fn holds_all(vertices: &[PVec], triangles: &[[u32; 3]], points: &[PVec]) -> bool
     let mut edges: std::collections::HashMap<(u32, u32), u32> = std::collections::HashMap::new();
     for t in triangles {
         for k in 0..3 {
-            // An edge's key whichever way round a triangle runs it.
-            let (i, j) = (t[k], t[(k + 1) % 3]);
-            *edges.entry((i.min(j), i.max(j))).or_default() += 1;
+            *edges.entry(ordered(t[k], t[(k + 1) % 3])).or_default() += 1;
         }
     }
     if edges.values().any(|&n| n != 2) {
