@@ -3,9 +3,9 @@
 //! results back as numpy arrays. Every check of a value is the library's, so Python reads the
 //! CLI's error messages (as `ValueError`).
 //!
-//! One file per concept: where the part comes from ([`part`]), the keyword options
-//! ([`options`]), the plan ([`plan`]), the visibility matrix ([`visibility`]) and how errors
-//! reach Python ([`errors`]).
+//! One file per concept: where the part comes from (`part`), the keyword options
+//! (`options`), the plan (`plan`), the visibility matrix (`visibility`) and how errors
+//! reach Python (`errors`).
 
 mod errors;
 mod options;

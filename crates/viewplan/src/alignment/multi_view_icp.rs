@@ -10,7 +10,7 @@
 //! - **the part's deviation** is measured from the patch means of the model residuals: a
 //!   patch mean over `n` points has variance `σ²/n + var δ`, and `m² − s²/n` (with the
 //!   patch's sample variance `s²`) estimates `var δ` without bias — zero, up to sampling,
-//!   when the part is its model ([`systematic_variance`]);
+//!   when the part is its model (`systematic_variance`);
 //! - **the scans agree with one another** where two scans' patch means differ: `m_i − m_j`
 //!   cancels `δ` and is noise alone when their poses are right. These mutual residuals, one
 //!   per patch two scans share, move with both scans' twists (each scan's patch-mean row

@@ -4,11 +4,11 @@
 //!
 //! The reader is truck-stepio (over the ruststep parser) and the tessellation truck-meshalgo's
 //! robust triangulation, both pure Rust. What this module adds:
-//! - [`exchange_file`]: the file split into its statements, each parsed on its own, so that
+//! - `exchange_file`: the file split into its statements, each parsed on its own, so that
 //!   one entity the parser cannot read (AP242's PMI presentation, e.g. an empty list in a
 //!   `COMPLEX_TRIANGULATED_SURFACE_SET`) costs that entity, named in a warning, not the file;
-//! - [`length_unit`]: the file's own length unit, so the part needs no `--units`;
-//! - [`tessellation`]: every shell tessellated as a whole (shared edges, no cracks), each
+//! - `length_unit`: the file's own length unit, so the part needs no `--units`;
+//! - `tessellation`: every shell tessellated as a whole (shared edges, no cracks), each
 //!   triangle tagged with its CAD face, faces that fail named in a warning.
 
 mod cad_faces;

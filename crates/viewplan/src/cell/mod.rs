@@ -3,7 +3,7 @@
 //! the object mount, the collision bodies and which of them occlude the view.
 //!
 //! - [`default_stage`]: the built-in cell, the paper's linear axis + rotary table + goniometer.
-//! - [`file`]: cell files (TOML), which override any value or bring a URDF robot.
+//! - [`mod@file`]: cell files (TOML), which override any value or bring a URDF robot.
 //! - [`model`]: a cell with a part placed in it — `H_O_C(q)`, occluders and collisions at `q`.
 //! - [`describe`]: the resolved cell as text.
 //!

@@ -253,7 +253,7 @@ const NEARLY_UNCOVERED: f64 = 1.5;
 /// The partial cover: the fewest poses whose rows weigh at least `required` together; its LP
 /// relaxation is solved with rows added on demand. Most faces of a large part are seen by many poses, and a
 /// cover sees them anyway; the model first counts every row seen by at least
-/// [`OFTEN_SEEN`] poses as covered, and adds those a solution leaves uncovered before solving
+/// `OFTEN_SEEN` poses as covered, and adds those a solution leaves uncovered before solving
 /// again. Counting rows as covered for free relaxes the problem, so each model's LP optimum
 /// is a lower bound on the full one; a solution that does cover every row left out is
 /// feasible for the full problem, hence optimal for it. (On the 69 000-face rabbit the full

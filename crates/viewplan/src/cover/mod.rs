@@ -1,6 +1,6 @@
 //! Set cover (design §7): the fewest poses such that every inspectable face that some pose
 //! sees is seen by a chosen pose — solved exactly as an integer linear program by HiGHS
-//! ([`ilp`]), with the LP bound and the optimality gap reported, and [`greedy`] as comparison
+//! ([`ilp`]), with the LP bound and the optimality gap reported, and [`mod@greedy`] as comparison
 //! and fallback (not as a start: see [`ilp::Solve`]). Before the solver sees it the model is
 //! reduced ([`reduce`]), and the full cover's ILP is solved by row generation
 //! ([`row_generation`]). Faces no pose sees are listed, not silently dropped. A partial

@@ -2,16 +2,16 @@
 //! round to the next: the LP relaxation of the partial cover over the poses that joined so
 //! far, with a row `y_f − Σ_{j sees f} x_j ≤ 0` for each face it models and the target row
 //! `Σ y_f ≥ required`, the requirement capped at the faces the poses see (as
-//! [`super::face_prices`] caps it). A round adds columns only, so the last optimal basis stays a basis
+//! [`fn@super::face_prices`] caps it). A round adds columns only, so the last optimal basis stays a basis
 //! (the new `x_j` enter at 0) and HiGHS starts from it instead of from scratch: on the
 //! rabbit's 6 000 sampled faces a fresh solve took 1.5 to 4.6 s once 500 poses had joined.
 //!
-//! One row per face, not per class of faces that the poses see alike as [`super::face_prices`]
+//! One row per face, not per class of faces that the poses see alike as [`fn@super::face_prices`]
 //! merges them: a class splits whenever a new pose sees part of it, and rows cannot be split
 //! in place. HiGHS may then put a class's price on any of its faces; each face gets the
 //! class's mean, which is an optimal dual too (the poses' reduced costs depend on the class
 //! sums only, and `Σ max(0, μ − p_f)` is convex in the prices, so averaging cannot raise it),
-//! and the very price rule of [`super::face_prices`]. Faces no pose of the master sees get
+//! and the very price rule of [`fn@super::face_prices`]. Faces no pose of the master sees get
 //! price 0, as there.
 //!
 //! Sifting ([`super::sifting`]) does not use it: there the LP models every face of the pool,
@@ -45,7 +45,7 @@ pub struct RestrictedMaster {
 
 impl RestrictedMaster {
     /// The LP of covering `required` of `faces` (faces of a mesh of `face_count`), with no
-    /// pose yet: [`super::face_prices`]'s LP, the requirement capped at the faces the poses
+    /// pose yet: [`fn@super::face_prices`]'s LP, the requirement capped at the faces the poses
     /// see and those they do not see free.
     pub fn new(face_count: usize, faces: &BitSet, required: usize) -> Self {
         let mut pb = ColProblem::new();

@@ -1,9 +1,9 @@
 //! The partial cover of a large pool (design §7) by sifting: the LP is solved over a working
 //! set of poses — the greedy cover and the poses that see most — and every other pose is
-//! priced with the faces' dual prices ([`super::face_prices`]); poses of negative reduced cost
+//! priced with the faces' dual prices ([`fn@super::face_prices`]); poses of negative reduced cost
 //! join the working set and the LP is solved again, until none is left. The last LP is then
 //! the LP optimum of the whole pool (its duals are feasible for every pose). Before that,
-//! each round still gives a bound ([`repaired_bound`]): any face prices `p ≥ 0` under which
+//! each round still gives a bound (`repaired_bound`): any face prices `p ≥ 0` under which
 //! no pose of the pool costs more than 1 bound every cover of the pool by the sum of the
 //! `required` cheapest faces' prices, and the working set's prices are made so by dividing
 //! each face's by the highest price of any pose that sees it. The ILP is solved over the
@@ -266,7 +266,7 @@ fn cheapest_sum(mut values: Vec<f64>, k: usize) -> f64 {
 
 /// What sifting did: the working set's size, the LP rounds, and whether the last LP priced
 /// every pose of the pool at no more than 1 (then the bound is the pool's LP optimum; else it
-/// is the best round's [`repaired_bound`]).
+/// is the best round's `repaired_bound`).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct WorkingSet {
     pub poses: usize,

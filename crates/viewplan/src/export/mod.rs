@@ -1,5 +1,5 @@
 //! Programs a cell can run (design §8b), from plan.json: the timed points of the plan
-//! ([`timeline`]) written as a ROS 2 `JointTrajectory` (YAML), a CSV table, a UR program
+//! ([`mod@timeline`]) written as a ROS 2 `JointTrajectory` (YAML), a CSV table, a UR program
 //! (URScript) or an ABB RAPID module. Formats are documented in `docs/export.md`.
 //!
 //! The plan is checked against the cell it names before anything is written: same joints,

@@ -16,7 +16,7 @@
 //! 5. The exact cover of the final active set is the plan — unless it needs more poses than
 //!    the start, or as many but less coverage, in which case the start stays: the global step
 //!    never makes the plan worse. On a part of many faces both covers run over a sample of
-//!    them, completed greedily where they fall short over all ([`sampled_cover`]).
+//!    them, completed greedily where they fall short over all (`sampled_cover`).
 //! 6. [`merge`]: pairs of chosen poses are replaced by one configuration that sees what only
 //!    they saw, while the cover keeps its requirement.
 //!

@@ -1,6 +1,6 @@
 //! The pricing step of column generation (design §6, global): from a configuration of the
 //! pool, search joint space nearby for one whose seen faces are worth more — the faces'
-//! worth being their LP dual prices ([`crate::cover::face_prices`]).
+//! worth being their LP dual prices ([`fn@crate::cover::face_prices`]).
 //!
 //! The worth of a configuration is a sum over the faces it sees: piecewise constant in `q`,
 //! with no gradient and plateaus wherever no face enters or leaves the view. A GP surrogate

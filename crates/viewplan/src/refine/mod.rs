@@ -6,7 +6,7 @@
 //! - [`ws`], workspace sampling: ignore the candidates; `N` collision-free configurations
 //!   drawn uniformly in the limit box (rejection sampling, seeded).
 //! - [`bo`], Bayesian optimisation (the paper's method): for each `j ∈ Υ` in index order,
-//!   `q_j* = argmax F(w)` over the limit box with the [`objective`] of eq. 15b; after each
+//!   `q_j* = argmax F(w)` over the limit box with the [`mod@objective`] of eq. 15b; after each
 //!   solve column `j` becomes `c(q_j*)` and `j` joins `Φ`, so later poses aim at what is still
 //!   missing. The optimiser is [`crate::optim`].
 //!

@@ -3,7 +3,7 @@
 //! within the maximum incidence angle for it to be measured.
 //!
 //! The default is the paper's sensor, modelled on a Zivid One+ S. A built-in preset
-//! ([`presets`]) is chosen by name; a TOML file ([`file`]) overrides any value.
+//! (`presets`) is chosen by name; a TOML file (`file`) overrides any value.
 
 mod file;
 mod presets;

@@ -93,7 +93,7 @@ fn certificates(
 }
 
 /// The clear cones of a part's faces, grouped as the caller's clusters and proved lazily:
-/// a cluster's cones and their reaches once it has been asked for [`USES_BEFORE_PROOF`]
+/// a cluster's cones and their reaches once it has been asked for `USES_BEFORE_PROOF`
 /// times. Which segments skip their traversal (or part of it) depends on the order of the
 /// requests, the answers do not.
 ///

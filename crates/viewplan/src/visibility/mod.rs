@@ -11,7 +11,7 @@
 //! - [`predicate`]: conditions 1–5 for one face and one pose, a column, a matrix.
 //! - [`matrix`]: `V`, one bit column per pose.
 //! - [`coverage`]: `COV` by face count and by area over the inspectable set.
-//! - [`cad_face_coverage`]: coverage by area per CAD face of a STEP part.
+//! - [`mod@cad_face_coverage`]: coverage by area per CAD face of a STEP part.
 //!
 //! Poses are independent, so matrices are computed in parallel over poses (rayon) and are
 //! identical at any thread count.
