@@ -21,7 +21,7 @@
 //! but outside the clear cone is traversed only beyond the reach (`segment_bvh`), away from
 //! the dense leaves at the face.
 
-use std::sync::atomic::{AtomicU32, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 use std::sync::OnceLock;
 
 use nalgebra::{Point3, Vector3};
@@ -110,6 +110,8 @@ pub struct ClearCones {
     /// See [`wide_cos`](Self::wide_cos).
     wide_cos: f64,
     uses: Vec<AtomicU32>,
+    /// Set by the one thread that proves the cluster.
+    proving: Vec<AtomicBool>,
     proved: Vec<OnceLock<Box<[ClearCone]>>>,
 }
 
@@ -122,6 +124,7 @@ impl ClearCones {
             max_angle,
             wide_cos: (capped(max_angle) - MARGIN).cos(),
             uses: (0..clusters).map(|_| AtomicU32::new(0)).collect(),
+            proving: (0..clusters).map(|_| AtomicBool::new(false)).collect(),
             proved: (0..clusters).map(|_| OnceLock::new()).collect(),
         }
     }
@@ -153,13 +156,20 @@ impl ClearCones {
         if self.uses[k].fetch_add(1, Ordering::Relaxed) < USES_BEFORE_PROOF {
             return None;
         }
+        // A thread that finds another proving the cluster goes on without its cones rather
+        // than wait: poses are matrix columns taken cluster by cluster in the same order, so
+        // waiting kept one thread idle while the other proved (on the rabbit's 200 sphere
+        // poses the two threads were 1.6-1.8 busy cores).
+        if self.proving[k].swap(true, Ordering::Relaxed) {
+            return self.proved[k].get().map(|c| &**c);
+        }
         // Sequential: a rayon job here could steal work that waits on this very cell.
-        Some(self.proved[k].get_or_init(|| {
-            let (apexes, axes) = faces();
-            let (nodes, max_angle) = (&self.nodes, self.max_angle);
-            let cones = certificates(triangles, nodes, &apexes, &axes, max_angle, None);
-            certificates(triangles, nodes, &apexes, &axes, max_angle, Some(&cones)).into_boxed_slice()
-        }))
+        let (apexes, axes) = faces();
+        let (nodes, max_angle) = (&self.nodes, self.max_angle);
+        let cones = certificates(triangles, nodes, &apexes, &axes, max_angle, None);
+        let reached = certificates(triangles, nodes, &apexes, &axes, max_angle, Some(&cones));
+        // Only this thread sets the cell, so it never waits.
+        Some(self.proved[k].get_or_init(|| reached.into_boxed_slice()))
     }
 }
 
