@@ -21,7 +21,7 @@
 //! but outside the clear cone is traversed only beyond the reach (`segment_bvh`), away from
 //! the dense leaves at the face.
 
-use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
+use std::sync::atomic::{AtomicU32, Ordering};
 use std::sync::OnceLock;
 
 use nalgebra::{Point3, Vector3};
@@ -109,9 +109,9 @@ pub struct ClearCones {
     max_angle: f64,
     /// See [`wide_cos`](Self::wide_cos).
     wide_cos: f64,
+    /// Requests per cluster until it is proved; the request that finds `USES_BEFORE_PROOF`
+    /// earlier ones is the one that proves it.
     uses: Vec<AtomicU32>,
-    /// Set by the one thread that proves the cluster.
-    proving: Vec<AtomicBool>,
     proved: Vec<OnceLock<Box<[ClearCone]>>>,
 }
 
@@ -124,7 +124,6 @@ impl ClearCones {
             max_angle,
             wide_cos: (capped(max_angle) - MARGIN).cos(),
             uses: (0..clusters).map(|_| AtomicU32::new(0)).collect(),
-            proving: (0..clusters).map(|_| AtomicBool::new(false)).collect(),
             proved: (0..clusters).map(|_| OnceLock::new()).collect(),
         }
     }
@@ -153,14 +152,15 @@ impl ClearCones {
         if let Some(c) = self.proved[k].get() {
             return Some(c);
         }
-        if self.uses[k].fetch_add(1, Ordering::Relaxed) < USES_BEFORE_PROOF {
+        let earlier = self.uses[k].fetch_add(1, Ordering::Relaxed);
+        if earlier < USES_BEFORE_PROOF {
             return None;
         }
-        // A thread that finds another proving the cluster goes on without its cones rather
-        // than wait: poses are matrix columns taken cluster by cluster in the same order, so
-        // waiting kept one thread idle while the other proved (on the rabbit's 200 sphere
-        // poses the two threads were 1.6-1.8 busy cores).
-        if self.proving[k].swap(true, Ordering::Relaxed) {
+        // A later request, while another thread proves the cluster, goes on without its
+        // cones rather than wait: poses are matrix columns taken cluster by cluster in the
+        // same order, so waiting kept one thread idle while the other proved (on the rabbit's
+        // 200 sphere poses the two threads were 1.6-1.8 busy cores).
+        if earlier > USES_BEFORE_PROOF {
             return self.proved[k].get().map(|c| &**c);
         }
         // Sequential: a rayon job here could steal work that waits on this very cell.
