@@ -4,6 +4,7 @@
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use crate::cell::Cell;
 use crate::feasibility::FeasibleSet;
@@ -91,7 +92,7 @@ pub fn checked_candidates(surface: Surface, ipcs: usize, seed: u64) -> CheckedCa
 }
 
 /// The built-in gear in the default cell with `ipcs` candidates checked (seed `seed`).
-pub fn gear_candidates(seed: u64, ipcs: usize) -> (Scene, FeasibleSet) {
+pub fn gear_candidates(seed: u64, ipcs: usize) -> (Arc<Scene>, FeasibleSet) {
     let checked = checked_candidates(example_surface("gear"), ipcs, seed);
     (checked.scene, checked.set)
 }

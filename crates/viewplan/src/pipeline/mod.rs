@@ -1,11 +1,15 @@
 //! The pipeline of design §1, stage by stage: scene → candidates → feasibility → refinement →
 //! set cover → tour. [`check_candidates`] runs the first stages (the `candidates` and
 //! `refine` commands stop there); [`run`] runs them all and returns the [`Plan`].
+//! [`check_candidates_in`] and [`run_checked`] split them where plans share work: a scene
+//! (mesh, BVH, the clear cones it proves) serves any number of plans of its part, and one
+//! check of the candidates serves every method run on it (Table I).
 
 pub mod options;
 pub mod plan;
 pub mod progress;
 
+use std::sync::Arc;
 use std::time::Instant;
 
 use crate::candidates::{generate, Candidate, CandidateOptions};
@@ -24,12 +28,17 @@ pub use options::{PlanInputs, PlanOptions, StageTimes};
 pub use plan::{Plan, PlanStep};
 pub use progress::{Progress, Quiet};
 
-/// The candidates and their feasibility: the first stages' result.
+/// The candidates and their feasibility: the first stages' result. A clone shares the
+/// scene.
+#[derive(Clone)]
 pub struct CheckedCandidates {
-    pub scene: Scene,
+    pub scene: Arc<Scene>,
     pub candidates: Vec<Candidate>,
     pub set: FeasibleSet,
     pub seed: u64,
+    /// The candidate count asked for ([`PlanOptions::ipcs`]) and the standoff used (metres).
+    pub ipcs: usize,
+    pub standoff: f64,
     /// `setup`, `candidates` and `feasibility` are filled.
     pub times: StageTimes,
 }
@@ -46,12 +55,20 @@ impl CheckedCandidates {
 pub fn check_candidates(inputs: PlanInputs, options: &PlanOptions) -> Result<CheckedCandidates, Error> {
     let t0 = Instant::now();
     options.validate_candidates(&inputs.sensor)?;
-    let standoff = options.standoff_for(&inputs.sensor);
     let scene = Scene::new(inputs.surface, inputs.sensor, inputs.cell)?;
-    let mut times = StageTimes {
-        setup: t0.elapsed().as_secs_f64(),
-        ..Default::default()
-    };
+    let setup = t0.elapsed().as_secs_f64();
+    let mut checked = check_candidates_in(Arc::new(scene), options)?;
+    checked.times.setup = setup;
+    Ok(checked)
+}
+
+/// [`check_candidates`] in a scene already built (its `setup` time is 0): plans of one part
+/// can share the scene, whose answers never depend on what other plans asked it (only how
+/// fast they come: the clear cones one plan proves spare the next their proofs).
+pub fn check_candidates_in(scene: Arc<Scene>, options: &PlanOptions) -> Result<CheckedCandidates, Error> {
+    options.validate_candidates(&scene.sensor)?;
+    let standoff = options.standoff_for(&scene.sensor);
+    let mut times = StageTimes::default();
     let t1 = Instant::now();
     let candidates = generate(
         &scene.surface,
@@ -71,18 +88,44 @@ pub fn check_candidates(inputs: PlanInputs, options: &PlanOptions) -> Result<Che
         candidates,
         set,
         seed: options.seed,
+        ipcs: options.ipcs,
+        standoff,
         times,
     })
 }
 
 /// Runs the pipeline: candidates → feasibility → refinement → set cover → tour.
 pub fn run(inputs: PlanInputs, options: &PlanOptions, progress: &dyn Progress) -> Result<Plan, Error> {
-    let t0 = Instant::now();
     options.validate(&inputs.sensor)?;
     progress.start("candidates and feasibility", 1);
     let checked = check_candidates(inputs, options)?;
     progress.finish();
+    run_checked(checked, options, progress)
+}
+
+/// The stages after [`check_candidates`]: refinement → set cover → tour, on `checked`, which
+/// must come from the same candidate settings (`ipcs`, `seed`, `standoff`) as `options`. The
+/// plan's `total` time counts the check's stages as they were measured, so a plan made on a
+/// shared check reports the time it would have taken alone (less any proofs shared).
+pub fn run_checked(
+    checked: CheckedCandidates,
+    options: &PlanOptions,
+    progress: &dyn Progress,
+) -> Result<Plan, Error> {
+    let t0 = Instant::now();
+    options.validate(&checked.scene.sensor)?;
+    let standoff = options.standoff_for(&checked.scene.sensor);
+    if (checked.ipcs, checked.seed, checked.standoff) != (options.ipcs, options.seed, standoff) {
+        return Err(Error::invalid(
+            "checked candidates",
+            format!(
+                "they were made with {} IPCs, seed {} and standoff {} m, the plan asks for {}, {} and {} m: check the candidates with the plan's options",
+                checked.ipcs, checked.seed, checked.standoff, options.ipcs, options.seed, standoff
+            ),
+        ));
+    }
     let mut times = checked.times.clone();
+    let checked_seconds = times.setup + times.candidates + times.feasibility;
     let global = options.refine.method == Method::Global;
     let reach_options = options
         .reachable
@@ -175,7 +218,7 @@ pub fn run(inputs: PlanInputs, options: &PlanOptions, progress: &dyn Progress) -
     let visiting_order = tour.order.iter().map(|&i| cover.chosen[i]).collect();
     times.tour = t.elapsed().as_secs_f64();
     progress.finish();
-    times.total = t0.elapsed().as_secs_f64();
+    times.total = checked_seconds + t0.elapsed().as_secs_f64();
     Ok(Plan {
         candidates: checked,
         refinement,
@@ -331,6 +374,74 @@ mod tests {
             run(inputs, &bad, &Quiet),
             Err(Error::InvalidOption { .. })
         ));
+    }
+
+    #[test]
+    fn plans_sharing_a_scene_and_a_check_are_the_plans_made_alone() {
+        let inputs = || PlanInputs {
+            surface: example_surface("gear"),
+            sensor: Sensor::default(),
+            cell: Cell::default_stage(),
+        };
+        let options = |method: Method, seed: u64| {
+            let mut o = PlanOptions {
+                ipcs: 16,
+                seed,
+                ..Default::default()
+            };
+            o.refine.seed = seed;
+            o.refine.method = method;
+            o.refine.bo.iterations = 8;
+            o
+        };
+        let i = inputs();
+        let scene = Arc::new(Scene::new(i.surface, i.sensor, i.cell).unwrap());
+        for seed in [0, 1] {
+            // BO first: its evaluations prove clear cones the later plans then use.
+            let checked = check_candidates_in(scene.clone(), &options(Method::Bo, seed)).unwrap();
+            for method in [Method::Bo, Method::Ws, Method::Bc] {
+                let shared = run_checked(checked.clone(), &options(method, seed), &Quiet).unwrap();
+                let alone = run(inputs(), &options(method, seed), &Quiet).unwrap();
+                assert_eq!(shared.candidates.set.unfeasible, alone.candidates.set.unfeasible);
+                assert_eq!(shared.cover.chosen, alone.cover.chosen);
+                assert_eq!(shared.visiting_order, alone.visiting_order);
+                let q = |p: &Plan| -> Vec<Vec<f64>> {
+                    p.visiting_order
+                        .iter()
+                        .map(|&k| p.refinement.pool.q[k].clone())
+                        .collect()
+                };
+                assert_eq!(q(&shared), q(&alone));
+                assert_eq!(shared.covered(), alone.covered());
+                assert!(shared.times.total >= shared.times.feasibility);
+            }
+        }
+        // A check made for other candidate settings is refused, not planned on.
+        let checked = check_candidates_in(scene.clone(), &options(Method::Bc, 0)).unwrap();
+        for other in [
+            options(Method::Bc, 1),
+            PlanOptions {
+                ipcs: 17,
+                ..options(Method::Bc, 0)
+            },
+            PlanOptions {
+                standoff: Some(0.45),
+                ..options(Method::Bc, 0)
+            },
+        ] {
+            other.validate(&scene.sensor).unwrap();
+            let e = run_checked(checked.clone(), &other, &Quiet).err();
+            assert!(
+                matches!(
+                    e,
+                    Some(Error::InvalidOption {
+                        option: "checked candidates",
+                        ..
+                    })
+                ),
+                "{e:?}"
+            );
+        }
     }
 
     #[test]
