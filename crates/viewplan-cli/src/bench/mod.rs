@@ -2,6 +2,7 @@
 //! machine rather than assert timings, which tests must not do.
 
 mod data;
+mod longest_first;
 mod manifest;
 mod motion;
 mod refine;

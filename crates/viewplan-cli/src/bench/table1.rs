@@ -1,8 +1,10 @@
 //! `viewplan bench table1`: the paper's Table I (design §9) — every manifest object × BC, WS,
 //! BO and the global method (and WS with many configurations, BO with a partial cover, the
 //! frontier) × seeds, in parallel, each run through the same pipeline as `viewplan plan` —
-//! and each object's coverage ceiling in the default cell.
+//! and each object's coverage ceiling in the default cell. The runs of one object share its
+//! scene, and those of one object and seed the check of its candidates.
 
+use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::Result;
@@ -10,13 +12,16 @@ use rayon::prelude::*;
 use viewplan::cell::Cell;
 use viewplan::cover::{CoverOptions, CoverStatus};
 use viewplan::optim::BoOptions;
-use viewplan::pipeline::{run, Plan, PlanInputs, PlanOptions, Progress, Quiet, StageTimes};
+use viewplan::pipeline::{
+    check_candidates_in, run_checked, CheckedCandidates, Plan, PlanOptions, Progress, Quiet, StageTimes,
+};
 use viewplan::refine::{ws, Method, RefineOptions};
 use viewplan::scene::Scene;
 use viewplan::sensor::Sensor;
 use viewplan::surface::Surface;
 use viewplan::visibility::Coverage;
 
+use super::longest_first::run_longest_first;
 use super::manifest::ManifestObject;
 
 /// The methods of the table: the paper's three, the global method, and WS with many
@@ -99,22 +104,62 @@ pub struct TableOptions {
 }
 
 /// The same plan `viewplan plan` makes with these settings (`frontier_target`: the coverage
-/// share a frontier run must reach).
+/// share a frontier run must reach), on the check of its object's candidates for `seed`
+/// (see [`check_for_seed`]).
 pub fn table_plan(
-    surface: &Surface,
-    ipcs: usize,
+    checked: &CheckedCandidates,
     method: TableMethod,
-    seed: u64,
     opts: &TableOptions,
     frontier_target: Option<f64>,
 ) -> Result<Plan> {
-    let inputs = PlanInputs {
-        surface: surface.clone(),
-        sensor: Sensor::default(),
-        cell: Cell::default_stage(),
+    let options = plan_options(checked.ipcs, method, checked.seed, opts, frontier_target);
+    Ok(run_checked(checked.clone(), &options, &Quiet)?)
+}
+
+/// The scene of one object in the table's cell and sensor, and the seconds it took to build.
+pub fn table_scene(surface: &Surface) -> Result<(Arc<Scene>, f64)> {
+    let t = Instant::now();
+    let scene = Scene::new(surface.clone(), Sensor::default(), Cell::default_stage())?;
+    Ok((Arc::new(scene), t.elapsed().as_secs_f64()))
+}
+
+/// The candidates of `seed` checked in `scene`: what every method's run of that seed starts
+/// from (the methods differ only after this check). Its `setup` time is the scene's
+/// `setup_seconds`, so every run's times add up to what the run would take alone.
+pub fn check_for_seed(
+    scene: &Arc<Scene>,
+    setup_seconds: f64,
+    ipcs: usize,
+    seed: u64,
+    opts: &TableOptions,
+) -> Result<CheckedCandidates> {
+    let mut checked = check_candidates_in(
+        scene.clone(),
+        &plan_options(ipcs, TableMethod::Bc, seed, opts, None),
+    )?;
+    checked.times.setup = setup_seconds;
+    Ok(checked)
+}
+
+/// A rough cost of one run, to order them: by method (the global method's and the many-pose
+/// pools' covers are the table's longest runs, then BO's refinement), then by faces × IPCs.
+/// Only the order matters, never the result.
+fn run_cost(method: TableMethod, faces: usize, ipcs: usize) -> f64 {
+    let class = match method {
+        TableMethod::Global => 3.0,
+        TableMethod::WsMany(_) | TableMethod::Frontier(_) => 2.0,
+        TableMethod::Bo | TableMethod::BoTarget(_) => 1.0,
+        TableMethod::Bc | TableMethod::Ws => 0.0,
     };
-    let options = plan_options(ipcs, method, seed, opts, frontier_target);
-    Ok(run(inputs, &options, &Quiet)?)
+    // Below 1e12 faces × IPCs the class decides first.
+    class * 1e12 + (faces * ipcs) as f64
+}
+
+/// A rough cost of one object's ceiling of `samples` configurations, on the scale of
+/// [`run_cost`]: with the BO runs, before BC's and WS's (the rabbit's, 2 000 samples, takes
+/// some 8 s on 2 cores; its BO runs 4-5 s, its WS-1000 runs 14-30 s).
+fn ceiling_cost(faces: usize, samples: usize) -> f64 {
+    1e12 + (faces * samples / 20) as f64
 }
 
 /// The options of one run of the table: `viewplan plan`'s, with these settings.
@@ -168,15 +213,14 @@ fn plan_options(
 
 /// The cell's coverage ceiling: union coverage of `samples` random collision-free
 /// configurations of the default cell (seeded).
-pub fn coverage_ceiling(surface: &Surface, samples: usize, seed: u64) -> Result<Coverage> {
-    let scene = Scene::new(surface.clone(), Sensor::default(), Cell::default_stage())?;
+pub fn coverage_ceiling(scene: &Scene, samples: usize, seed: u64) -> Coverage {
     let opts = RefineOptions {
         method: Method::Ws,
         ws_count: Some(samples),
         seed,
         ..Default::default()
     };
-    Ok(ws::refine(&scene, samples, &opts).coverage(&scene.inspectable))
+    ws::refine(scene, samples, &opts).coverage(&scene.inspectable)
 }
 
 /// The table's columns: those of the paper's three methods and the global one that `columns`
@@ -265,9 +309,30 @@ pub fn table1(
         "table I runs",
         (jobs.len() + frontier_jobs.len() + ceiling_jobs) as u64,
     );
+    // The runs of one object share its scene (whose clear cones, once one run has proved
+    // them, spare the others their proofs), and the runs of one object and seed (one per
+    // method) share the check of its candidates: the same candidates, `Φ` and `Υ` for every
+    // method, as in the paper's table. The answers are the same as from a scene and a check
+    // of each run's own; with the queue below, the four columns took 140 s against 169 s on
+    // 2 cores (docs/BENCHMARKS.md, Table I).
+    let scenes: Vec<(Arc<Scene>, f64)> = objects
+        .par_iter()
+        .map(|(_, surface)| table_scene(surface))
+        .collect::<Result<_>>()?;
+    let seeds = opts.runs as u64;
+    let check_keys: Vec<(usize, u64)> = (0..objects.len())
+        .flat_map(|o| (0..seeds).map(move |seed| (o, seed)))
+        .collect();
+    let checks: Vec<CheckedCandidates> = check_keys
+        .par_iter()
+        .map(|&(o, seed)| {
+            let (scene, setup) = &scenes[o];
+            check_for_seed(scene, *setup, objects[o].0.ipcs, seed, opts)
+        })
+        .collect::<Result<_>>()?;
     let one_run = |&(o, method, seed): &(usize, TableMethod, u64), target: Option<f64>| {
-        let (obj, surface) = &objects[o];
-        let plan = table_plan(surface, obj.ipcs, method, seed, opts, target)?;
+        let obj = &objects[o].0;
+        let plan = table_plan(&checks[o * opts.runs + seed as usize], method, opts, target)?;
         let cov = plan.coverage();
         progress.step();
         Ok(TableRun {
@@ -285,10 +350,43 @@ pub fn table1(
             times: plan.times.clone(),
         })
     };
-    let mut runs: Vec<TableRun> = jobs
-        .par_iter()
-        .map(|job| one_run(job, None))
-        .collect::<Result<_>>()?;
+    // The runs and the ceilings from one queue, the costliest first, so that no thread is
+    // left with a row of long ones at the end (the rabbit's ceiling alone took the last 10 s
+    // when the ceilings ran after the runs).
+    enum Job {
+        Run((usize, TableMethod, u64)),
+        Ceiling(usize),
+    }
+    enum Done {
+        Run(Result<TableRun>),
+        Ceiling(usize, Coverage),
+    }
+    let queue: Vec<Job> = jobs
+        .iter()
+        .map(|&j| Job::Run(j))
+        .chain((0..ceiling_jobs).map(Job::Ceiling))
+        .collect();
+    let cost = |job: &Job| match *job {
+        Job::Run((o, method, _)) => run_cost(method, objects[o].1.face_count(), objects[o].0.ipcs),
+        Job::Ceiling(o) => ceiling_cost(objects[o].1.face_count(), opts.ceiling_samples),
+    };
+    let done = run_longest_first(&queue, cost, |job| match *job {
+        Job::Run(j) => Done::Run(one_run(&j, None)),
+        Job::Ceiling(o) => {
+            let c = coverage_ceiling(&scenes[o].0, opts.ceiling_samples, 0);
+            progress.step();
+            Done::Ceiling(o, c)
+        }
+    });
+    let mut runs: Vec<TableRun> = Vec::with_capacity(jobs.len());
+    let mut ceilings: Vec<(String, Option<Coverage>)> =
+        objects.iter().map(|(o, _)| (o.name.clone(), None)).collect();
+    for d in done {
+        match d {
+            Done::Run(r) => runs.push(r?),
+            Done::Ceiling(o, c) => ceilings[o].1 = Some(c),
+        }
+    }
     // The frontier reaches what the global plan of the same object and seed reached.
     let frontier: Vec<TableRun> = frontier_jobs
         .par_iter()
@@ -303,19 +401,6 @@ pub fn table1(
         })
         .collect::<Result<_>>()?;
     runs.extend(frontier);
-    let ceilings = objects
-        .par_iter()
-        .map(|(obj, surface)| {
-            let c = if opts.ceiling_samples > 0 {
-                let c = coverage_ceiling(surface, opts.ceiling_samples, 0)?;
-                progress.step();
-                Some(c)
-            } else {
-                None
-            };
-            Ok((obj.name.clone(), c))
-        })
-        .collect::<Result<_>>()?;
     progress.finish();
     Ok(Table1 {
         runs,
