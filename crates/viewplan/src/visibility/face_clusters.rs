@@ -43,7 +43,7 @@ impl FaceCluster {
     /// True only when every face of the cluster sees the point `eye` (outside the cluster's
     /// ball) at an incidence above `max_incidence` (condition 3: `∠(n, eye − p) ≤ θ_max`).
     /// By the triangle inequality of angles, `∠(n, eye − p) ≥ ∠(axis, eye − c) − spread −
-    /// asin(r / |eye − c|)`; the margin of 1e-6 rad dwarfs the per-face test's rounding.
+    /// asin(r / |eye − c|)`, by [`ANGLE_MARGIN`].
     pub fn faces_away_from(&self, eye: &Point3<f64>, max_incidence: f64) -> bool {
         let v = eye - self.centre;
         let d = v.norm();
@@ -52,9 +52,15 @@ impl FaceCluster {
         }
         let tilt = (self.axis.dot(&v) / d).clamp(-1.0, 1.0).acos();
         let ball = (self.radius / d).min(1.0).asin();
-        tilt - self.spread - ball > max_incidence + 1e-6
+        tilt - self.spread - ball > max_incidence + ANGLE_MARGIN
     }
 }
+
+/// The margin (radians) of the clusters' incidence bounds over what the per-face test
+/// computes. The spread is an acos of `n·axis`, and a normal `1 ± δ` long (unit within the
+/// 1e-9 the clusters accept) moves a small angle by up to `√(2δ)` ≈ 4.5e-5 rad; the acos's own
+/// rounding near 0 is some 1e-8.
+const ANGLE_MARGIN: f64 = 1e-4;
 
 /// The part's faces in leaf order, clustered.
 #[derive(Clone, Debug)]

@@ -104,7 +104,12 @@ impl Occluder {
 
     /// Does the segment `a → b` (object frame) pass through the occluder?
     pub fn blocks(&self, a: &Point3<f64>, b: &Point3<f64>) -> bool {
-        let (a, b) = (self.to_shape * a, self.to_shape * b);
+        self.blocks_in_shape_frame(&(self.to_shape * a), &(self.to_shape * b))
+    }
+
+    /// [`blocks`](Self::blocks) for the segment's ends already in the shape's frame.
+    fn blocks_in_shape_frame(&self, a: &Point3<f64>, b: &Point3<f64>) -> bool {
+        let (a, b) = (*a, *b);
         let d = b - a;
         match &*self.shape {
             OccluderShape::Cuboid { half_extents } => {
@@ -145,6 +150,8 @@ impl Occluder {
 pub struct OccluderInSight {
     occluder: Occluder,
     eye: Point3<f64>,
+    /// The eye in the shape's frame, mapped once for all the segments of a pose.
+    eye_in_shape: Point3<f64>,
     /// Unit direction from the eye to the ball's centre.
     axis: Vector3<f64>,
     /// `r²` and `D² − r²` of the ball (radius `r` grown by a margin, centre at `D`); `None`
@@ -163,6 +170,7 @@ impl OccluderInSight {
         let cone = (distance > r).then_some((r * r, distance * distance - r * r));
         OccluderInSight {
             axis: to_centre / distance.max(f64::MIN_POSITIVE),
+            eye_in_shape: occluder.to_shape * eye,
             occluder,
             eye,
             cone,
@@ -182,7 +190,54 @@ impl OccluderInSight {
                 return false;
             }
         }
-        self.occluder.blocks(&self.eye, to)
+        self.occluder
+            .blocks_in_shape_frame(&self.eye_in_shape, &(self.occluder.to_shape * to))
+    }
+}
+
+/// Which of one eye's occluders in sight may block a segment from the eye to some point of
+/// one ball (a face cluster's start points): bit `k` for occluder `k`, those past the 63rd
+/// always kept. A pose's occluders are filtered for the whole part's ball; the stage's links
+/// sit under the part, so for a cluster higher up they are out of the way, and its segments
+/// skip their cone tests: in `bench refine` on the rabbit, 76 900 occluder tests per
+/// evaluation became 5 300.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct OccluderSubset(u64);
+
+impl OccluderSubset {
+    /// Every occluder (no ball known).
+    pub const ALL: OccluderSubset = OccluderSubset(u64::MAX);
+
+    /// The occluders of `occluders` (all seen from one eye) that may block a segment from
+    /// the eye to a point within `radius` of `centre` ([`Occluder::may_block_between`]).
+    pub fn near(occluders: &[OccluderInSight], centre: &Point3<f64>, radius: f64) -> Self {
+        let mut bits = 0u64;
+        for (k, o) in occluders.iter().enumerate().take(Self::BITS) {
+            if o.occluder.may_block_between(&o.eye, centre, radius) {
+                bits |= 1 << k;
+            }
+        }
+        OccluderSubset(bits)
+    }
+
+    /// Occluders past this many are always in the subset.
+    const BITS: usize = 63;
+
+    /// Is occluder `k` in the subset?
+    #[inline]
+    pub fn holds(self, k: usize) -> bool {
+        k >= Self::BITS || (self.0 >> k) & 1 == 1
+    }
+
+    /// Does an occluder of the subset block the segment from the eye to `to`? The verdict
+    /// of [`OccluderInSight::blocks_to`] over all of `occluders` when `to` lies in the ball
+    /// the subset was made for.
+    #[inline]
+    pub fn any_blocks_to(self, occluders: &[OccluderInSight], to: &Point3<f64>) -> bool {
+        occluders
+            .iter()
+            .enumerate()
+            .any(|(k, o)| self.holds(k) && o.blocks_to(to))
     }
 }
 
@@ -340,6 +395,54 @@ mod tests {
         assert!(
             rejected > 5000 && blocked > 1000,
             "{rejected} rejected, {blocked} blocked"
+        );
+    }
+
+    #[test]
+    fn a_subset_blocks_what_all_occluders_block_within_its_ball() {
+        // Occluders of every shape around a small ball (a cluster's start points), seen from
+        // eyes all round: for points in the ball the subset's verdict is that of every
+        // occluder, and it leaves some occluders out. Past the 63rd, all are kept.
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(21);
+        let (mut left_out, mut blocked) = (0, 0);
+        for round in 0..300 {
+            let count = if round % 50 == 0 { 70 } else { 6 };
+            let placed: Vec<Occluder> = (0..count)
+                .map(|k| {
+                    let mut r = || rng.random_range(-0.3..0.3);
+                    let shape = Vec::from(one_of_each_shape()).swap_remove(k % 4);
+                    Occluder::new(
+                        Arc::new(shape),
+                        Pose::new(Vector3::new(r(), r(), r()), Vector3::new(r(), r(), r()) * 8.0),
+                    )
+                })
+                .collect();
+            let mut r = || rng.random_range(-1.0..1.0);
+            let eye = Point3::new(r(), r(), r()) * 0.8;
+            let (centre, radius) = (Point3::new(r(), r(), r()) * 0.1, 0.02);
+            let seen: Vec<OccluderInSight> = placed
+                .iter()
+                .map(|o| OccluderInSight::new(o.clone(), eye))
+                .collect();
+            let subset = OccluderSubset::near(&seen, &centre, radius);
+            left_out += (0..count).filter(|&k| !subset.holds(k)).count();
+            assert!((OccluderSubset::BITS..count).all(|k| subset.holds(k)));
+            for _ in 0..40 {
+                let d = Vector3::new(r(), r(), r());
+                if d.norm() > 1.0 {
+                    continue;
+                }
+                let to = centre + d * radius;
+                let all = seen.iter().any(|o| o.blocks_to(&to));
+                assert_eq!(subset.any_blocks_to(&seen, &to), all);
+                assert_eq!(OccluderSubset::ALL.any_blocks_to(&seen, &to), all);
+                blocked += usize::from(all);
+            }
+        }
+        assert!(
+            left_out > 1000 && blocked > 300,
+            "{left_out} left out, {blocked} blocked"
         );
     }
 

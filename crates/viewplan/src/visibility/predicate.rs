@@ -13,7 +13,7 @@ use super::bvh::TriangleBvh;
 use super::clear_cones::{ClearCone, ClearCones, NO_CERTIFICATE};
 use super::face_clusters::{FaceCluster, FaceClusters};
 use super::matrix::VisibilityMatrix;
-use super::occluder::{Occluder, OccluderInSight};
+use super::occluder::{Occluder, OccluderInSight, OccluderSubset};
 use super::segment_bvh::SegmentMesh;
 use super::segment_triangle::{ShadowMesh, P3};
 use super::view_cone::ViewCone;
@@ -38,6 +38,9 @@ pub struct Visibility {
     /// Per cluster, its faces' certified clear cones (`clear_cones`), proved lazily.
     clear_cones: ClearCones,
     eps: f64,
+    /// The largest distance of a face's start point from its centroid (`ε·|n|`, with a
+    /// margin): a cluster's start points lie within its ball grown by this.
+    start_offset_bound: f64,
     camera: ViewCone,
     projector: Option<(ViewCone, Pose)>,
     max_incidence: f64,
@@ -82,6 +85,10 @@ impl Visibility {
                 0.5 * surface.diagonal() * (1.0 + 1e-6) + 2e-4 * surface.diagonal(),
             ),
             eps: 1e-4 * surface.diagonal(),
+            start_offset_bound: 1e-4
+                * surface.diagonal()
+                * surface.normals.iter().map(|n| n.norm()).fold(0.0, f64::max)
+                * (1.0 + 1e-9),
             camera,
             projector,
             max_incidence: sensor.max_incidence,
@@ -150,7 +157,7 @@ impl Visibility {
     /// Condition 4 for the segment from a device centre `from` to a start point `to`, of a
     /// face with the clear cone `cone`: clear of the part (exact, see `segment_triangle`; no
     /// traversal where the cone holds the device, and none of the stretch its reach
-    /// certifies) and of the occluders.
+    /// certifies) and of the occluders (those of `nearby` only: the others cannot block it).
     #[inline]
     fn clear(
         &self,
@@ -158,7 +165,7 @@ impl Visibility {
         to: &Point3<f64>,
         normal: &Vector3<f64>,
         cone: ClearCone,
-        occluders: &[OccluderInSight],
+        (occluders, nearby): (&[OccluderInSight], OccluderSubset),
     ) -> bool {
         let u = from - to;
         let (along, length) = (u.dot(normal), u.norm());
@@ -168,7 +175,7 @@ impl Visibility {
             } else {
                 self.shadow.segment_clear(from, to)
             };
-        of_part && !occluders.iter().any(|o| o.blocks_to(to))
+        of_part && !nearby.any_blocks_to(occluders, to)
     }
 
     /// The visibility predicate (conditions 1–5) for a point `p` with unit normal `n` on the
@@ -182,7 +189,7 @@ impl Visibility {
     ) -> bool {
         let reach = n.norm() * self.eps * (1.0 + 1e-9) + 1e-12;
         let ctx = PoseContext::for_starts_within(self, camera_in_object, occluders, (*p, reach));
-        self.visible_with(&ctx, p, n, NO_CERTIFICATE)
+        self.visible_with(&ctx, p, n, NO_CERTIFICATE, NearbyOccluders::ALL)
     }
 
     /// The predicate (conditions 1–5) at many points of the part (each within its bounding
@@ -200,7 +207,7 @@ impl Visibility {
         let ctx = PoseContext::new(self, camera_in_object, occluders);
         points
             .iter()
-            .map(|(p, n)| self.visible_with(&ctx, p, n, NO_CERTIFICATE))
+            .map(|(p, n)| self.visible_with(&ctx, p, n, NO_CERTIFICATE, NearbyOccluders::ALL))
             .collect()
     }
 
@@ -232,18 +239,44 @@ impl Visibility {
     }
 
     /// The predicate for one point (with its clear cone), its segments tested one at a time
-    /// against the occluders the pose context kept.
+    /// against the occluders the pose context kept that `nearby` holds.
     #[inline]
-    fn visible_with(&self, ctx: &PoseContext, p: &Point3<f64>, n: &Vector3<f64>, cone: ClearCone) -> bool {
+    fn visible_with(
+        &self,
+        ctx: &PoseContext,
+        p: &Point3<f64>,
+        n: &Vector3<f64>,
+        cone: ClearCone,
+        nearby: NearbyOccluders,
+    ) -> bool {
         if !self.in_cones(ctx, p, n) {
             return false;
         }
         let start = p + n * self.eps;
-        self.clear(&ctx.camera_centre, &start, n, cone, &ctx.camera_occluders)
-            && ctx
+        self.clear(
+            &ctx.camera_centre,
+            &start,
+            n,
+            cone,
+            (&ctx.camera_occluders, nearby.camera),
+        ) && ctx
+            .projector
+            .as_ref()
+            .is_none_or(|d| self.clear(&d.centre, &start, n, cone, (&d.occluders, nearby.projector)))
+    }
+
+    /// The occluders of `ctx` that may block a segment from a device to a start point of
+    /// `cluster`'s faces.
+    fn nearby_occluders(&self, ctx: &PoseContext, cluster: &FaceCluster) -> NearbyOccluders {
+        let radius = cluster.radius + self.start_offset_bound;
+        let near = |o: &[OccluderInSight]| OccluderSubset::near(o, &cluster.centre, radius);
+        NearbyOccluders {
+            camera: near(&ctx.camera_occluders),
+            projector: ctx
                 .projector
                 .as_ref()
-                .is_none_or(|d| self.clear(&d.centre, &start, n, cone, &d.occluders))
+                .map_or(OccluderSubset::ALL, |d| near(&d.occluders)),
+        }
     }
 
     /// The faces of `faces` (indices, in the order given) that pass the predicate.
@@ -252,10 +285,15 @@ impl Visibility {
         ctx: &'a PoseContext,
         faces: &'a [u32],
     ) -> impl Iterator<Item = usize> + 'a {
-        faces
-            .iter()
-            .map(|&i| i as usize)
-            .filter(move |&i| self.visible_with(ctx, &self.centroids[i], &self.normals[i], NO_CERTIFICATE))
+        faces.iter().map(|&i| i as usize).filter(move |&i| {
+            self.visible_with(
+                ctx,
+                &self.centroids[i],
+                &self.normals[i],
+                NO_CERTIFICATE,
+                NearbyOccluders::ALL,
+            )
+        })
     }
 
     /// The faces of `clusters` that pass the predicate, clusters out of view skipped.
@@ -277,9 +315,10 @@ impl Visibility {
                             .map(|s| (s.centroid + s.normal * self.eps, s.normal))
                             .unzip()
                     });
+                let nearby = self.nearby_occluders(ctx, c);
                 samples.iter().enumerate().filter_map(move |(j, s)| {
                     let cone = cones.map_or(NO_CERTIFICATE, |c| c[j]);
-                    self.visible_with(ctx, &s.centroid, &s.normal, cone)
+                    self.visible_with(ctx, &s.centroid, &s.normal, cone, nearby)
                         .then_some(s.face as usize)
                 })
             })
@@ -331,6 +370,21 @@ impl Visibility {
         let columns = poses.par_iter().map(|p| self.column(p, occluders)).collect();
         VisibilityMatrix::from_columns(self.face_count(), columns)
     }
+}
+
+/// Per device, the occluders that may block a segment to one cluster's faces.
+#[derive(Clone, Copy)]
+struct NearbyOccluders {
+    camera: OccluderSubset,
+    projector: OccluderSubset,
+}
+
+impl NearbyOccluders {
+    /// Nothing known: for faces asked one at a time.
+    const ALL: NearbyOccluders = NearbyOccluders {
+        camera: OccluderSubset::ALL,
+        projector: OccluderSubset::ALL,
+    };
 }
 
 /// A device (the projector) placed for one pose.
@@ -612,6 +666,89 @@ mod tests {
             assert!(vis.clear_cones.proved() > 0, "{name}: cones proved");
         }
         assert!(occluded > 500, "shadows exercised: {occluded}");
+    }
+
+    #[test]
+    fn columns_with_occluders_equal_the_brute_force_predicate() {
+        // Boxes and cylinders a few millimetres to centimetres across, between the part and
+        // each pose and close around the part: the column (each cluster testing only the
+        // occluders that may block its segments) is the brute-force predicate, every segment
+        // tested against every triangle and every occluder.
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(8);
+        let sensor = Sensor::default();
+        let s = example_surface("gear");
+        let vis = Visibility::new(&s, &sensor);
+        let mesh = ShadowMesh::indexed(s.vertices.iter().map(p3).collect(), s.triangles.clone());
+        let centre = s.bbox_center();
+        let (mut hidden, mut seen_faces, mut narrowed) = (0, 0, 0);
+        for pose in sphere_poses(centre, 0.5, 8) {
+            let eye = Point3::from(pose.translation.vector);
+            let occluders: Vec<Occluder> = (0..6)
+                .map(|k| {
+                    let mut r = |a: f64, b: f64| rng.random_range(a..b);
+                    let at = if k < 3 {
+                        centre + (eye - centre) * r(0.2, 0.8)
+                    } else {
+                        centre + Vector3::new(r(-1.0, 1.0), r(-1.0, 1.0), r(-1.0, 1.0)) * 0.06
+                    } + Vector3::new(r(-1.0, 1.0), r(-1.0, 1.0), r(-1.0, 1.0)) * 0.02;
+                    let shape = if k % 2 == 0 {
+                        OccluderShape::Cuboid {
+                            half_extents: Vector3::new(r(0.002, 0.02), r(0.002, 0.02), r(0.002, 0.01)),
+                        }
+                    } else {
+                        OccluderShape::Cylinder {
+                            radius: r(0.002, 0.015),
+                            half_height: r(0.002, 0.02),
+                        }
+                    };
+                    let axis = Vector3::new(r(-1.0, 1.0), r(-1.0, 1.0), r(-1.0, 1.0)) * 3.0;
+                    Occluder::new(Arc::new(shape), Pose::new(at.coords, axis))
+                })
+                .collect();
+            let ctx = PoseContext::new(&vis, &pose, &[]);
+            let mut centres = vec![ctx.camera_centre];
+            centres.extend(ctx.projector.as_ref().map(|d| d.centre));
+            let mut by_part = 0;
+            let want: Vec<usize> = (0..s.face_count())
+                .filter(|&i| {
+                    if !vis.in_cones(&ctx, &s.centroids[i], &s.normals[i]) {
+                        return false;
+                    }
+                    let start = s.centroids[i] + s.normals[i] * vis.eps;
+                    let of_part = centres
+                        .iter()
+                        .all(|c| mesh.segment_clear_brute_force(&p3(&start), &p3(c)));
+                    by_part += usize::from(of_part);
+                    of_part
+                        && !centres
+                            .iter()
+                            .any(|c| occluders.iter().any(|o| o.blocks(c, &start)))
+                })
+                .collect();
+            assert_eq!(seen(&vis.column(&pose, &occluders)), want);
+            let with = PoseContext::new(&vis, &pose, &occluders);
+            narrowed += vis
+                .clusters
+                .clusters()
+                .iter()
+                .filter(|c| {
+                    let held = vis.nearby_occluders(&with, c).camera;
+                    (0..with.camera_occluders.len()).any(|k| !held.holds(k))
+                })
+                .count();
+            assert_eq!(
+                vis.visible_among(&(0..s.face_count() as u32).collect::<Vec<_>>(), &pose, &occluders),
+                want
+            );
+            hidden += by_part - want.len();
+            seen_faces += want.len();
+        }
+        assert!(
+            hidden > 1000 && seen_faces > 1000,
+            "{hidden} hidden by occluders, {seen_faces} seen"
+        );
+        assert!(narrowed > 500, "clusters that test fewer occluders: {narrowed}");
     }
 
     #[test]
