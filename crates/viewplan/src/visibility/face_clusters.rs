@@ -37,22 +37,38 @@ pub struct FaceCluster {
     axis: Vector3<f64>,
     /// Largest angle between a normal and `axis` (radians); `π` where normals are not unit.
     spread: f64,
+    /// `spread +` [`ANGLE_MARGIN`], and its cosine and sine.
+    widened: f64,
+    widened_cos_sin: (f64, f64),
 }
 
 impl FaceCluster {
     /// True only when every face of the cluster sees the point `eye` (outside the cluster's
-    /// ball) at an incidence above `max_incidence` (condition 3: `∠(n, eye − p) ≤ θ_max`).
-    /// By the triangle inequality of angles, `∠(n, eye − p) ≥ ∠(axis, eye − c) − spread −
-    /// asin(r / |eye − c|)`, by [`ANGLE_MARGIN`].
-    pub fn faces_away_from(&self, eye: &Point3<f64>, max_incidence: f64) -> bool {
+    /// ball) at an incidence above the limit (condition 3: `∠(n, eye − p) ≤ θ_max`). By the
+    /// triangle inequality of angles, `∠(n, eye − p) ≥ ∠(axis, eye − c) − spread − asin(r /
+    /// |eye − c|)`, and the test asks `∠(axis, v) > S + asin(r/d)` with `S = spread +`
+    /// [`ANGLE_MARGIN`] `+ θ_max`, `v = eye − c`, `d = |v|`. While `S + asin(r/d) < π` that
+    /// is `axis·v < cos S·√(d² − r²) − sin S·r` (the cosine of the sum): no acos or asin per
+    /// cluster and pose, which were a twentieth of a refinement's evaluation.
+    pub fn faces_away_from(&self, eye: &Point3<f64>, limit: &IncidenceLimit) -> bool {
         let v = eye - self.centre;
-        let d = v.norm();
-        if d.is_nan() || d <= self.radius * (1.0 + 1e-9) || self.spread >= std::f64::consts::PI {
+        let d2 = v.norm_squared();
+        let r = self.radius;
+        if d2.is_nan() || d2.sqrt() <= r * (1.0 + 1e-9) || self.spread >= std::f64::consts::PI {
             return false;
         }
-        let tilt = (self.axis.dot(&v) / d).clamp(-1.0, 1.0).acos();
-        let ball = (self.radius / d).min(1.0).asin();
-        tilt - self.spread - ball > max_incidence + ANGLE_MARGIN
+        let sum = self.widened + limit.angle;
+        if sum >= std::f64::consts::PI {
+            return false;
+        }
+        let (cos_w, sin_w) = self.widened_cos_sin;
+        let cos_sum = cos_w * limit.cos - sin_w * limit.sin;
+        let sin_sum = sin_w * limit.cos + cos_w * limit.sin;
+        // `asin(r/d) ≥ π − S` (no direction is that far from the axis): nothing is culled.
+        if sum > std::f64::consts::FRAC_PI_2 && r * r >= sin_sum * sin_sum * d2 {
+            return false;
+        }
+        self.axis.dot(&v) < cos_sum * (d2 - r * r).sqrt() - sin_sum * r
     }
 }
 
@@ -61,6 +77,24 @@ impl FaceCluster {
 /// 1e-9 the clusters accept) moves a small angle by up to `√(2δ)` ≈ 4.5e-5 rad; the acos's own
 /// rounding near 0 is some 1e-8.
 const ANGLE_MARGIN: f64 = 1e-4;
+
+/// The incidence limit `θ_max` of condition 3 (radians), with its cosine and sine.
+#[derive(Clone, Copy, Debug)]
+pub struct IncidenceLimit {
+    angle: f64,
+    cos: f64,
+    sin: f64,
+}
+
+impl IncidenceLimit {
+    pub fn new(angle: f64) -> Self {
+        IncidenceLimit {
+            angle,
+            cos: angle.cos(),
+            sin: angle.sin(),
+        }
+    }
+}
 
 /// The part's faces in leaf order, clustered.
 #[derive(Clone, Debug)]
@@ -127,6 +161,7 @@ fn cluster(samples: &[FaceSample], index: usize, range: Range<usize>) -> FaceClu
     } else {
         (Vector3::z(), std::f64::consts::PI)
     };
+    let widened = spread + ANGLE_MARGIN;
     FaceCluster {
         index,
         samples: range,
@@ -134,6 +169,8 @@ fn cluster(samples: &[FaceSample], index: usize, range: Range<usize>) -> FaceClu
         radius,
         axis,
         spread,
+        widened,
+        widened_cos_sin: (widened.cos(), widened.sin()),
     }
 }
 
@@ -146,7 +183,7 @@ mod tests {
     fn a_cluster_facing_away_holds_no_face_within_the_incidence_limit() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
         let limit = 60f64.to_radians();
-        let mut culled = 0;
+        let (mut culled, mut agreed) = (0, 0);
         for _ in 0..300 {
             // A patch of faces around a random normal, spread up to ~40°.
             let base = Vector3::new(
@@ -187,7 +224,20 @@ mod tests {
                     rng.random_range(-0.5..0.5),
                 );
                 for c in clusters.clusters() {
-                    if !c.faces_away_from(&eye, limit) {
+                    let away = c.faces_away_from(&eye, &IncidenceLimit::new(limit));
+                    // The angles' own test, `∠(axis, v) − spread − asin(r/d)` against the
+                    // limit and the margin: the same verdict wherever it is not within 1e-9.
+                    let v = eye - c.centre;
+                    let d = v.norm();
+                    if d > c.radius * (1.0 + 1e-9) {
+                        let tilt = (c.axis.dot(&v) / d).clamp(-1.0, 1.0).acos();
+                        let excess = tilt - c.spread - (c.radius / d).asin() - limit - ANGLE_MARGIN;
+                        if excess.abs() > 1e-9 {
+                            assert_eq!(away, excess > 0.0, "excess {excess}");
+                            agreed += 1;
+                        }
+                    }
+                    if !away {
                         continue;
                     }
                     culled += 1;
@@ -202,6 +252,7 @@ mod tests {
             }
         }
         assert!(culled > 500, "clusters are culled: {culled}");
+        assert!(agreed > 5000, "{agreed} verdicts compared");
     }
 
     #[test]

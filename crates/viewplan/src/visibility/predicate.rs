@@ -11,7 +11,7 @@ use rayon::prelude::*;
 
 use super::bvh::TriangleBvh;
 use super::clear_cones::{ClearCone, ClearCones, NO_CERTIFICATE};
-use super::face_clusters::{FaceCluster, FaceClusters};
+use super::face_clusters::{FaceCluster, FaceClusters, IncidenceLimit};
 use super::matrix::VisibilityMatrix;
 use super::occluder::{Occluder, OccluderInSight, OccluderSubset};
 use super::segment_bvh::SegmentMesh;
@@ -43,7 +43,7 @@ pub struct Visibility {
     start_offset_bound: f64,
     camera: ViewCone,
     projector: Option<(ViewCone, Pose)>,
-    max_incidence: f64,
+    max_incidence: IncidenceLimit,
     cos_max: f64,
 }
 
@@ -91,7 +91,7 @@ impl Visibility {
                 * (1.0 + 1e-9),
             camera,
             projector,
-            max_incidence: sensor.max_incidence,
+            max_incidence: IncidenceLimit::new(sensor.max_incidence),
             cos_max: sensor.max_incidence.cos(),
         }
     }
@@ -133,7 +133,7 @@ impl Visibility {
     fn cluster_out_of_view(&self, ctx: &PoseContext, cluster: &FaceCluster) -> bool {
         let out = |cone: &ViewCone, to_device: &Pose, centre: &Point3<f64>| {
             cone.excludes_ball(&(to_device * cluster.centre), cluster.radius)
-                || cluster.faces_away_from(centre, self.max_incidence)
+                || cluster.faces_away_from(centre, &self.max_incidence)
         };
         out(&self.camera, &ctx.to_camera, &ctx.camera_centre)
             || match (&self.projector, &ctx.projector) {
