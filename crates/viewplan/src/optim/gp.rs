@@ -175,19 +175,30 @@ impl Gp {
 
     /// Posterior mean and standard deviation at `p` (unit cube), in the data's units.
     pub fn predict(&self, p: &[f64]) -> (f64, f64) {
-        let k = DVector::from_iterator(
-            self.x.len(),
-            self.x
-                .iter()
-                .map(|xi| self.sf2 * matern52(scaled_distance(xi, p, &self.inv_ls))),
-        );
-        let mu = k.dot(&self.alpha);
-        let v = self
-            .chol
-            .l_dirty()
-            .solve_lower_triangular(&k)
-            .unwrap_or_else(|| k.clone());
-        let var = (self.sf2 - v.norm_squared()).max(1e-18);
+        self.predict_with(p, &mut DVector::zeros(self.x.len()))
+    }
+
+    /// [`predict`](Self::predict) with `work` as its space for the kernel vector (resized
+    /// to the data): the same arithmetic — `L⁻¹k` solved in place, as `solve_lower_triangular`
+    /// does on its copy — without the two allocations per call, for the thousands of calls of
+    /// each acquisition step.
+    pub fn predict_with(&self, p: &[f64], work: &mut DVector<f64>) -> (f64, f64) {
+        let n = self.x.len();
+        if work.len() != n {
+            *work = DVector::zeros(n);
+        }
+        let kernel = |k: &mut DVector<f64>| {
+            for (v, xi) in k.iter_mut().zip(&self.x) {
+                *v = self.sf2 * matern52(scaled_distance(xi, p, &self.inv_ls));
+            }
+        };
+        kernel(work);
+        let mu = work.dot(&self.alpha);
+        // A failed solve (a zero on the factor's diagonal) leaves `k` itself, as before.
+        if !self.chol.l_dirty().solve_lower_triangular_mut(work) {
+            kernel(work);
+        }
+        let var = (self.sf2 - work.norm_squared()).max(1e-18);
         (self.y_mean + self.y_std * mu, self.y_std * var.sqrt())
     }
 }
@@ -222,6 +233,39 @@ mod tests {
         // At a data point the two agree on the (small) posterior spread too.
         let ((_, s1), (_, s2)) = (grown.predict(&x[12]), whole.predict(&x[12]));
         assert!(s1 < 0.05 * whole.y_std && (s1 - s2).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_prediction_in_a_reused_work_space_is_the_allocating_one_bit_for_bit() {
+        // One work space, too short at first, carried across GPs of 5 to 30 points: each
+        // prediction equals the one computed with a fresh kernel vector and nalgebra's
+        // allocating triangular solve.
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        let mut work = DVector::zeros(2);
+        for n in [5, 30, 12] {
+            let x: Vec<Vec<f64>> = (0..n)
+                .map(|_| (0..4).map(|_| rng.random_range(0.0..1.0)).collect())
+                .collect();
+            let y: Vec<f64> = x
+                .iter()
+                .map(|p| (3.0 * p[0]).cos() + p[1] - p[2] * p[3])
+                .collect();
+            let (gp, _) = Gp::fit(&x, &y, None, 60);
+            for _ in 0..40 {
+                let p: Vec<f64> = (0..4).map(|_| rng.random_range(0.0..1.0)).collect();
+                let k = DVector::from_iterator(
+                    n,
+                    gp.x.iter()
+                        .map(|xi| gp.sf2 * matern52(scaled_distance(xi, &p, &gp.inv_ls))),
+                );
+                let v = gp.chol.l_dirty().solve_lower_triangular(&k).unwrap();
+                let var = (gp.sf2 - v.norm_squared()).max(1e-18);
+                let want = (gp.y_mean + gp.y_std * k.dot(&gp.alpha), gp.y_std * var.sqrt());
+                assert_eq!(gp.predict_with(&p, &mut work), want);
+                assert_eq!(gp.predict(&p), want);
+            }
+        }
     }
 
     #[test]

@@ -2,6 +2,7 @@
 //! points, then expected-improvement steps on the GP surrogate within a box that domain
 //! reduction moves and shrinks. Deterministic for a given seed.
 
+use nalgebra::DVector;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -169,10 +170,11 @@ pub fn maximize(
             .map(|([lo, hi], [olo, ohi])| [(lo - olo) / (ohi - olo), (hi - olo) / (ohi - olo)])
             .collect();
         let best_y = result.best_y;
-        let ei = |u: &[f64]| {
-            let (mu, sd) = gp.predict(u);
+        let ei = |u: &[f64], work: &mut DVector<f64>| {
+            let (mu, sd) = gp.predict_with(u, work);
             expected_improvement(mu, sd, best_y, opts.xi * gp.y_std)
         };
+        let work = || DVector::zeros(xs.len());
         // Score random points in the current box (half of them near the incumbent), then
         // polish the three best with Nelder–Mead.
         // The points are drawn in sequence (the seed fixes them), scored and polished in
@@ -194,13 +196,24 @@ pub fn maximize(
                     .collect()
             })
             .collect();
-        let mut scored: Vec<(f64, Vec<f64>)> = samples.into_par_iter().map(|u| (ei(&u), u)).collect();
+        let mut scored: Vec<(f64, Vec<f64>)> = samples
+            .into_par_iter()
+            .map_init(work, |w, u| (ei(&u, w), u))
+            .collect();
         scored.sort_by(|a, b| b.0.total_cmp(&a.0));
         let mut best_u = scored[0].1.clone();
         let mut best_ei = scored[0].0;
         let polished: Vec<(Vec<f64>, f64)> = scored[..scored.len().min(3)]
             .par_iter()
-            .map(|(_, u)| nelder_mead(&|p: &[f64]| -ei(p), u, &unit_box, 30 + 10 * free.len()))
+            .map(|(_, u)| {
+                let w = std::cell::RefCell::new(work());
+                nelder_mead(
+                    &|p: &[f64]| -ei(p, &mut w.borrow_mut()),
+                    u,
+                    &unit_box,
+                    30 + 10 * free.len(),
+                )
+            })
             .collect();
         for (x, v) in polished {
             if -v > best_ei {
