@@ -46,10 +46,11 @@ impl FaceCluster {
     /// True only when every face of the cluster sees the point `eye` (outside the cluster's
     /// ball) at an incidence above the limit (condition 3: `∠(n, eye − p) ≤ θ_max`). By the
     /// triangle inequality of angles, `∠(n, eye − p) ≥ ∠(axis, eye − c) − spread − asin(r /
-    /// |eye − c|)`, and the test asks `∠(axis, v) > S + asin(r/d)` with `S = spread +`
-    /// [`ANGLE_MARGIN`] `+ θ_max`, `v = eye − c`, `d = |v|`. While `S + asin(r/d) < π` that
-    /// is `axis·v < cos S·√(d² − r²) − sin S·r` (the cosine of the sum): no acos or asin per
-    /// cluster and pose, which were a twentieth of a refinement's evaluation.
+    /// |eye − c|)`, and the test asks `∠(axis, v) > S + asin(r/d)` with `S` the sum of
+    /// `θ_max`, the spread and a margin of 1e-4 rad, `v = eye − c`, `d = |v|`. While
+    /// `S + asin(r/d) < π` that is `axis·v < cos S·√(d² − r²) − sin S·r` (the cosine of the
+    /// sum): no acos or asin per cluster and pose, which were a twentieth of a refinement's
+    /// evaluation.
     pub fn faces_away_from(&self, eye: &Point3<f64>, limit: &IncidenceLimit) -> bool {
         let v = eye - self.centre;
         let d2 = v.norm_squared();
