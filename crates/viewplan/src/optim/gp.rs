@@ -194,7 +194,8 @@ impl Gp {
         };
         kernel(work);
         let mu = work.dot(&self.alpha);
-        // A failed solve (a zero on the factor's diagonal) leaves `k` itself, as before.
+        // A failed solve (a zero on the factor's diagonal) leaves the kernel vector itself,
+        // as before.
         if !self.chol.l_dirty().solve_lower_triangular_mut(work) {
             kernel(work);
         }
