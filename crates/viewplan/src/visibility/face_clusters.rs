@@ -95,6 +95,12 @@ impl IncidenceLimit {
             sin: angle.sin(),
         }
     }
+
+    /// `cos θ_max`, the per-face test's bound.
+    #[inline]
+    pub fn cos(&self) -> f64 {
+        self.cos
+    }
 }
 
 /// The part's faces in leaf order, clustered.

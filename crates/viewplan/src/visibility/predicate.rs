@@ -44,7 +44,6 @@ pub struct Visibility {
     camera: ViewCone,
     projector: Option<(ViewCone, Pose)>,
     max_incidence: IncidenceLimit,
-    cos_max: f64,
 }
 
 #[inline]
@@ -92,7 +91,6 @@ impl Visibility {
             camera,
             projector,
             max_incidence: IncidenceLimit::new(sensor.max_incidence),
-            cos_max: sensor.max_incidence.cos(),
         }
     }
 
@@ -125,7 +123,7 @@ impl Visibility {
             return false;
         }
         let u = centre - p;
-        n.dot(&u) >= self.cos_max * u.norm()
+        n.dot(&u) >= self.max_incidence.cos() * u.norm()
     }
 
     /// True only when conditions 1–3 fail for every face of `cluster`, for the camera or for
