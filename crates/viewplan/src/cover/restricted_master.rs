@@ -41,6 +41,9 @@ pub struct RestrictedMaster {
     required: usize,
     /// `None` only while HiGHS holds it to solve.
     model: Option<Model>,
+    /// Wall seconds this model has spent in HiGHS so far: HiGHS's time limit counts the run
+    /// time of all its solves, not only the next one's.
+    spent: f64,
 }
 
 impl RestrictedMaster {
@@ -75,7 +78,15 @@ impl RestrictedMaster {
             columns: Vec::new(),
             required,
             model: Some(model),
+            spent: 0.0,
         }
+    }
+
+    /// Sets how many of the modelled faces the cover must see (still capped at the faces the
+    /// poses see). Only the bound of the requirement column moves, so the next solve still
+    /// starts from the last basis.
+    pub fn set_required(&mut self, required: usize) {
+        self.required = required;
     }
 
     /// Adds a pose that sees the faces of `column` (faces the LP does not model are ignored).
@@ -111,8 +122,14 @@ impl RestrictedMaster {
             .take()
             .expect("the master holds its model between solves");
         model.change_column_bounds(self.requirement, level..=level);
-        model.set_option("time_limit", time_limit.max(0.1));
+        // The limit is on this solve: HiGHS's clock holds the earlier solves too (which on
+        // the rabbit ran the master out of its 10 s after some twenty warm solves of half a
+        // second each, ending column generation early at a point that depended on the
+        // machine's speed). The wall time measured here is at least HiGHS's own.
+        model.set_option("time_limit", self.spent + time_limit.max(0.1));
+        let started = std::time::Instant::now();
         let solved: Result<SolvedModel, _> = model.try_solve();
+        self.spent += started.elapsed().as_secs_f64();
         let solved = match solved {
             Ok(s) => s,
             Err(_) => {
@@ -279,6 +296,35 @@ mod tests {
                     assert_eq!(grown.price[f], 0.0, "{what}: face {f} is seen by no pose");
                 }
             }
+        }
+    }
+
+    /// The time limit holds for each solve, not for the model's life: HiGHS's clock counts
+    /// all the solves of a model, so a master re-solved often used to run out after a few
+    /// seconds in all and then fail every solve.
+    #[test]
+    fn the_time_limit_is_per_solve() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let (faces, poses) = (1500, 150);
+        let cols = random_columns(&mut rng, faces, poses);
+        let all = BitSet::from_fn(faces, |_| true);
+        let mut master = RestrictedMaster::new(faces, &all, faces / 2);
+        for c in &cols {
+            master.add_pose(c);
+        }
+        let limit = 0.25;
+        let started = std::time::Instant::now();
+        let mut solves = 0;
+        // Until the solves together took several limits; the requirement moves every time,
+        // so each re-solve has pivots to make.
+        while started.elapsed().as_secs_f64() < 4.0 * limit && solves < 20_000 {
+            master.set_required(if solves % 2 == 0 { faces / 3 } else { faces / 2 });
+            assert!(
+                master.solve(limit).is_some(),
+                "solve {solves} failed after {:.2} s of solves",
+                started.elapsed().as_secs_f64()
+            );
+            solves += 1;
         }
     }
 }
