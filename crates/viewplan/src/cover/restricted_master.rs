@@ -82,11 +82,6 @@ impl RestrictedMaster {
         }
     }
 
-    /// Poses that joined so far.
-    pub fn pose_count(&self) -> usize {
-        self.columns.len()
-    }
-
     /// Sets how many of the modelled faces the cover must see (still capped at the faces the
     /// poses see). Only the bound of the requirement column moves, so the next solve still
     /// starts from the last basis.
@@ -257,9 +252,9 @@ mod tests {
         }
     }
 
-    /// Grown a few poses at a time, and its requirement moved now and then, the master's LP
-    /// optimum is the fresh LP's over the same poses ([`face_prices`] over a sample of the
-    /// faces), its prices are an optimal dual, and faces no joined pose sees are free.
+    /// Grown a few poses at a time, the master's LP optimum is the fresh LP's over the same
+    /// poses ([`face_prices`] over a sample of the faces), its prices are an optimal dual,
+    /// and faces no joined pose sees are free.
     #[test]
     fn the_grown_master_solves_as_a_fresh_lp_would() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(21);
@@ -273,7 +268,7 @@ mod tests {
             let mut coverable = all.union_all();
             coverable.intersect_with(&wanted);
             // At first the poses see fewer faces: the requirement is capped.
-            let mut required = (coverable.count() * 4) / 5;
+            let required = (coverable.count() * 4) / 5;
             let mut master = RestrictedMaster::new(faces, &wanted, required);
             let mut joined = 0;
             while joined < poses {
@@ -282,12 +277,6 @@ mod tests {
                     master.add_pose(c);
                 }
                 joined += batch;
-                // Now and then the target moves, as between the passes of the global method.
-                if rng.random_bool(0.3) {
-                    required = rng.random_range(coverable.count() / 2..=coverable.count());
-                    master.set_required(required);
-                }
-                assert_eq!(master.pose_count(), joined);
                 let what = format!("trial {trial}, {joined} poses");
                 let sub = VisibilityMatrix::from_columns(faces, cols[..joined].to_vec());
                 let fresh = face_prices(&sub, &wanted, required, 30.0);

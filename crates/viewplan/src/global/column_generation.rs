@@ -1,7 +1,7 @@
 //! Column generation for the partial cover (design §6, global). The restricted master problem
 //! is the LP of the partial cover over an *active* subset of the pool; its duals price each
-//! face ([`crate::cover::RestrictedMaster`], kept from round to round and from one call to the
-//! next in an [`ActiveSet`], and re-solved from its last basis). Each round
+//! face ([`crate::cover::RestrictedMaster`], kept from round to round and re-solved from its
+//! last basis). Each round
 //!
 //! 1. adds the pool's poses whose reduced cost `1 − Σ p_f` is negative (the best first), and
 //! 2. when searching, runs [`super::pricing::search_nearby`] from the poses the LP uses most,
@@ -62,8 +62,10 @@ pub struct GenerationRound {
     pub evaluations: usize,
 }
 
-/// What the rounds of one [`generate`] call did.
+/// The active set and the history.
 pub struct Generation {
+    /// Pool indices the LP works over.
+    pub active: Vec<usize>,
     pub rounds: Vec<GenerationRound>,
     /// The last LP solved; its optimum bounds the pool when `converged`.
     pub last: Option<FacePrices>,
@@ -81,68 +83,34 @@ pub struct LpTarget {
     pub time_limit: f64,
 }
 
-/// The pool poses the LP works over, and the restricted master over them, kept across the
-/// calls of [`generate`]: the set only grows, so each call re-solves from the last call's
-/// basis. Building the master afresh at every call cost 2 to 4 s of LP per call on the
-/// rabbit's 5 800 sampled faces, where the warm re-solve takes a fraction of a second.
-pub struct ActiveSet {
-    poses: Vec<usize>,
-    master: RestrictedMaster,
-    time_limit: f64,
-}
-
-impl ActiveSet {
-    /// No pose yet, over the faces of `lp` in a mesh of `face_count` faces.
-    pub fn new(face_count: usize, lp: &LpTarget) -> Self {
-        ActiveSet {
-            poses: Vec::new(),
-            master: RestrictedMaster::new(face_count, &lp.faces, lp.required),
-            time_limit: lp.time_limit,
-        }
-    }
-
-    /// The pool indices, in the order they joined.
-    pub fn poses(&self) -> &[usize] {
-        &self.poses
-    }
-
-    /// Adds the poses of `ks` not yet in the set, in their order.
-    pub fn extend(&mut self, pool: &PosePool, ks: impl IntoIterator<Item = usize>) {
-        for k in ks {
-            if !self.poses.contains(&k) {
-                self.master.add_pose(pool.visibility.column(k));
-                self.poses.push(k);
-            }
-        }
-    }
-
-    /// Faces of the LP's sample the cover must see from now on.
-    pub fn set_required(&mut self, required: usize) {
-        self.master.set_required(required);
-    }
-}
-
-/// Runs rounds over `active` (at most `max_rounds`; searching for new configurations when
+/// Runs rounds from `active` (at most `max_rounds`; searching for new configurations when
 /// `search`), growing `pool` and `active`. Deterministic for `seed` at any thread count.
 pub fn generate(
     scene: &Scene,
     pool: &mut PosePool,
-    active: &mut ActiveSet,
+    lp: &LpTarget,
+    mut active: Vec<usize>,
     opts: &GenerationOptions,
     (max_rounds, search): (usize, bool),
     seed: u64,
 ) -> Generation {
     let checker = scene.checker(seed);
     let limits = scene.model.chain().limits();
-    let in_active_of =
-        |active: &ActiveSet, pool: &PosePool| BitSet::from_indices(pool.len(), active.poses.iter().copied());
-    let mut in_active = in_active_of(active, pool);
+    let mut in_active = BitSet::new(pool.len());
+    for &k in &active {
+        in_active.set(k);
+    }
     let mut known: HashSet<BitSet> = pool.visibility.columns().iter().cloned().collect();
     let mut rounds = Vec::new();
     let mut last = None;
     let mut converged = false;
+    // The LP over the active set, grown with it and re-solved from its last basis.
+    let mut master = RestrictedMaster::new(pool.visibility.face_count(), &lp.faces, lp.required);
+    for &k in &active {
+        master.add_pose(pool.visibility.column(k));
+    }
     for round in 0..max_rounds {
-        let Some(prices) = active.master.solve(active.time_limit) else {
+        let Some(prices) = master.solve(lp.time_limit) else {
             break;
         };
         let priced = prices.priced_faces();
@@ -169,7 +137,6 @@ pub fn generate(
         let (mut generated, mut evaluations) = (0, 0);
         if search && !priced.is_empty() {
             let mut starts: Vec<(usize, f64)> = active
-                .poses
                 .iter()
                 .enumerate()
                 .filter(|(i, _)| prices.x[*i] > 1e-9)
@@ -223,11 +190,18 @@ pub fn generate(
             converged = true;
             break;
         }
-        active.extend(pool, added);
+        for k in added {
+            master.add_pose(pool.visibility.column(k));
+            active.push(k);
+        }
         last = Some(prices);
-        in_active = in_active_of(active, pool);
+        in_active = BitSet::new(pool.len());
+        for &k in &active {
+            in_active.set(k);
+        }
     }
     Generation {
+        active,
         rounds,
         last,
         converged,

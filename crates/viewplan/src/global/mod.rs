@@ -44,7 +44,7 @@ use crate::scene::Scene;
 use sampled_cover::{covered_faces, exact_cover, face_sample};
 
 pub use adaptive_pool::{AimOptions, AimRound};
-pub use column_generation::{ActiveSet, GenerationOptions, GenerationRound, LpTarget};
+pub use column_generation::{GenerationOptions, GenerationRound, LpTarget};
 pub use pricing::SearchOptions;
 
 /// Rounds of pool-only pricing at most, before the start cover and after the search.
@@ -239,13 +239,11 @@ pub fn optimise(
         faces: lp_faces.clone(),
         time_limit: lp_limit,
     };
-    let mut active = ActiveSet::new(pool.visibility.face_count(), &lp_at(required));
-    active.extend(&pool, first);
-    // Only the active set matters here: the report's rounds are those after the start.
-    column_generation::generate(
+    let priced = column_generation::generate(
         scene,
         &mut pool,
-        &mut active,
+        &lp_at(required),
+        first,
         g,
         (POOL_PRICING_ROUNDS, false),
         opts.seed,
@@ -254,7 +252,7 @@ pub fn optimise(
         time_limit: (cover_opts.time_limit / 4.0).min(START_TIME_LIMIT),
         ..exact_at(target)
     };
-    let start = exact_cover(&pool, active.poses(), &s.mask, &lp_faces, required, &start_opts);
+    let start = exact_cover(&pool, &priced.active, &s.mask, &lp_faces, required, &start_opts);
     let start_faces = covered_faces(&pool, &start.chosen, &s.mask);
     seconds.start = t.elapsed().as_secs_f64();
 
@@ -262,33 +260,40 @@ pub fn optimise(
     // (on an arm, most of what it can see): then the target rises with them and the search
     // runs again, at most `SEARCH_PASSES` times.
     let t = Instant::now();
+    let mut active = priced.active;
     let mut rounds = Vec::new();
     let mut rounds_exhausted = false;
     for pass in 0..SEARCH_PASSES {
         let mut searched = column_generation::generate(
             scene,
             &mut pool,
-            &mut active,
+            &lp_at(required),
+            active,
             g,
             (g.rounds, true),
             opts.seed ^ ((pass as u64) << 40),
         );
         rounds_exhausted = !searched.converged;
         rounds.append(&mut searched.rounds);
+        active = searched.active;
         let (t2, r2) = aim_of(&pool);
         if r2 < required + (s.count / 1000).max(1) {
             break;
         }
         (target, required) = (t2, r2);
         // The active set must reach the new requirement for the LP to be feasible.
-        active.set_required(lp_at(required).required);
-        active.extend(&pool, column_generation::greedy_start(scene, &pool, required));
+        for k in column_generation::greedy_start(scene, &pool, required) {
+            if !active.contains(&k) {
+                active.push(k);
+            }
+        }
     }
     // Then the pool priced to convergence, so the last LP bounds the pool.
     let closed = column_generation::generate(
         scene,
         &mut pool,
-        &mut active,
+        &lp_at(required),
+        active,
         g,
         (POOL_PRICING_ROUNDS, false),
         opts.seed,
@@ -299,7 +304,7 @@ pub fn optimise(
     let t = Instant::now();
     let mut cover = exact_cover(
         &pool,
-        active.poses(),
+        &closed.active,
         &s.mask,
         &lp_faces,
         required,
@@ -349,7 +354,7 @@ pub fn optimise(
         coverage_target: target,
         required_faces: required,
         pool: count_origins(&pool),
-        active: active.poses().len(),
+        active: closed.active.len(),
         adaptive,
         evaluations: rounds.iter().map(|r| r.evaluations).sum(),
         generation: rounds,
