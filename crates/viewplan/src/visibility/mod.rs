@@ -8,7 +8,8 @@
 //! - [`segment_triangle`], [`segment_bvh`]: condition 4, shadow segments decided exactly.
 //! - [`clear_cones`]: per face, directions in which condition 4 certainly holds (proved by
 //!   descending `cone_hierarchy`).
-//! - [`predicate`]: conditions 1–5 for one face and one pose, a column, a matrix.
+//! - [`predicate`]: conditions 1–5 for one face and one pose, a column, a matrix; what it
+//!   sets up once per pose (centres, inverse poses, occluders in sight) is `pose_context`.
 //! - [`matrix`]: `V`, one bit column per pose.
 //! - [`coverage`]: `COV` by face count and by area over the inspectable set.
 //! - [`mod@cad_face_coverage`]: coverage by area per CAD face of a STEP part.
@@ -25,6 +26,7 @@ pub mod coverage;
 pub mod face_clusters;
 pub mod matrix;
 pub mod occluder;
+mod pose_context;
 pub mod predicate;
 pub mod segment_bvh;
 pub mod segment_triangle;

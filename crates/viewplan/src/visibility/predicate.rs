@@ -14,6 +14,7 @@ use super::clear_cones::{ClearCone, ClearCones, NO_CERTIFICATE};
 use super::face_clusters::{FaceCluster, FaceClusters, IncidenceLimit};
 use super::matrix::VisibilityMatrix;
 use super::occluder::{Occluder, OccluderInSight, OccluderSubset};
+use super::pose_context::{NearbyOccluders, PoseContext};
 use super::segment_bvh::SegmentMesh;
 use super::segment_triangle::{ShadowMesh, P3};
 use super::view_cone::ViewCone;
@@ -186,7 +187,7 @@ impl Visibility {
         occluders: &[Occluder],
     ) -> bool {
         let reach = n.norm() * self.eps * (1.0 + 1e-9) + 1e-12;
-        let ctx = PoseContext::for_starts_within(self, camera_in_object, occluders, (*p, reach));
+        let ctx = self.context_within(camera_in_object, occluders, (*p, reach));
         self.visible_with(&ctx, p, n, NO_CERTIFICATE, NearbyOccluders::ALL)
     }
 
@@ -202,7 +203,7 @@ impl Visibility {
         camera_in_object: &Pose,
         occluders: &[Occluder],
     ) -> Vec<bool> {
-        let ctx = PoseContext::new(self, camera_in_object, occluders);
+        let ctx = self.context(camera_in_object, occluders);
         points
             .iter()
             .map(|(p, n)| self.visible_with(&ctx, p, n, NO_CERTIFICATE, NearbyOccluders::ALL))
@@ -227,7 +228,7 @@ impl Visibility {
         camera_in_object: &Pose,
         occluders: &[Occluder],
     ) -> Option<usize> {
-        let ctx = PoseContext::new(self, camera_in_object, &[]);
+        let ctx = self.context(camera_in_object, &[]);
         let start = self.centroids[face] + self.normals[face] * self.eps;
         let mut centres = vec![ctx.camera_centre];
         centres.extend(ctx.projector.as_ref().map(|d| d.centre));
@@ -325,7 +326,7 @@ impl Visibility {
     /// Column `c` of `V` for one camera pose: the faces it sees (eq. 7). Faces are visited in
     /// BVH leaf order, so consecutive shadow segments traverse the same nodes.
     pub fn column(&self, camera_in_object: &Pose, occluders: &[Occluder]) -> BitSet {
-        let ctx = PoseContext::new(self, camera_in_object, occluders);
+        let ctx = self.context(camera_in_object, occluders);
         let mut col = BitSet::new(self.face_count());
         for i in self.visible_in_clusters(&ctx, self.clusters.clusters()) {
             col.set(i);
@@ -336,7 +337,7 @@ impl Visibility {
     /// The same column as [`column`](Self::column), with the faces split among threads: for
     /// one pose at a time (refinement), where parallelism over poses is not available.
     pub fn column_parallel(&self, camera_in_object: &Pose, occluders: &[Occluder]) -> BitSet {
-        let ctx = PoseContext::new(self, camera_in_object, occluders);
+        let ctx = self.context(camera_in_object, occluders);
         let clusters = self.clusters.clusters();
         let chunk = clusters.len().div_ceil(32).max(8);
         let seen: Vec<Vec<usize>> = clusters
@@ -358,8 +359,24 @@ impl Visibility {
         camera_in_object: &Pose,
         occluders: &[Occluder],
     ) -> Vec<usize> {
-        let ctx = PoseContext::new(self, camera_in_object, occluders);
+        let ctx = self.context(camera_in_object, occluders);
         self.visible_faces(&ctx, faces).collect()
+    }
+
+    /// The per-pose set-up for start points on the part (within its ball).
+    fn context(&self, camera_in_object: &Pose, occluders: &[Occluder]) -> PoseContext {
+        self.context_within(camera_in_object, occluders, self.part_ball)
+    }
+
+    /// The per-pose set-up for start points within the ball `(centre, radius)`.
+    fn context_within(
+        &self,
+        camera_in_object: &Pose,
+        occluders: &[Occluder],
+        ball: (Point3<f64>, f64),
+    ) -> PoseContext {
+        let projector_in_camera = self.projector.as_ref().map(|(_, h_c_p)| h_c_p);
+        PoseContext::new(camera_in_object, projector_in_camera, occluders, ball)
     }
 
     /// `V` (eq. 6) for a list of camera poses sharing one set of occluders (parallel over
@@ -367,79 +384,6 @@ impl Visibility {
     pub fn matrix(&self, poses: &[Pose], occluders: &[Occluder]) -> VisibilityMatrix {
         let columns = poses.par_iter().map(|p| self.column(p, occluders)).collect();
         VisibilityMatrix::from_columns(self.face_count(), columns)
-    }
-}
-
-/// Per device, the occluders that may block a segment to one cluster's faces.
-#[derive(Clone, Copy)]
-struct NearbyOccluders {
-    camera: OccluderSubset,
-    projector: OccluderSubset,
-}
-
-impl NearbyOccluders {
-    /// Nothing known: for faces asked one at a time.
-    const ALL: NearbyOccluders = NearbyOccluders {
-        camera: OccluderSubset::ALL,
-        projector: OccluderSubset::ALL,
-    };
-}
-
-/// A device (the projector) placed for one pose.
-struct PlacedDevice {
-    to_device: Pose,
-    centre: Point3<f64>,
-    /// The occluders that may block a segment from the part to this device, as seen from it.
-    occluders: Vec<OccluderInSight>,
-}
-
-/// Per-pose constants: the camera (and projector) centre and inverse pose, and for each
-/// device the occluders that may come between it and the part — an occluder whose ball is
-/// clear of every segment from the device to the part's ball blocks none (condition 4 for it
-/// is skipped, not changed).
-struct PoseContext {
-    to_camera: Pose,
-    camera_centre: Point3<f64>,
-    camera_occluders: Vec<OccluderInSight>,
-    projector: Option<PlacedDevice>,
-}
-
-impl PoseContext {
-    /// The context for start points within the part's ball.
-    fn new(vis: &Visibility, camera_in_object: &Pose, occluders: &[Occluder]) -> Self {
-        Self::for_starts_within(vis, camera_in_object, occluders, vis.part_ball)
-    }
-
-    /// The context for start points within the ball `(centre, radius)`.
-    fn for_starts_within(
-        vis: &Visibility,
-        camera_in_object: &Pose,
-        occluders: &[Occluder],
-        (part_centre, part_radius): (Point3<f64>, f64),
-    ) -> Self {
-        let between = |eye: &Point3<f64>| {
-            occluders
-                .iter()
-                .filter(|o| o.may_block_between(eye, &part_centre, part_radius))
-                .map(|o| OccluderInSight::new(o.clone(), *eye))
-                .collect()
-        };
-        let projector = vis.projector.as_ref().map(|(_, h_c_p)| {
-            let h_o_p = camera_in_object * h_c_p;
-            let centre = Point3::from(h_o_p.translation.vector);
-            PlacedDevice {
-                to_device: h_o_p.inverse(),
-                occluders: between(&centre),
-                centre,
-            }
-        });
-        let camera_centre = Point3::from(camera_in_object.translation.vector);
-        PoseContext {
-            to_camera: camera_in_object.inverse(),
-            camera_occluders: between(&camera_centre),
-            camera_centre,
-            projector,
-        }
     }
 }
 
@@ -617,7 +561,7 @@ mod tests {
     /// The predicate with every shadow segment tested against every triangle (the reference).
     fn brute_force_column(s: &Surface, sensor: &Sensor, pose: &Pose) -> Vec<usize> {
         let vis = Visibility::new(s, sensor);
-        let ctx = PoseContext::new(&vis, pose, &[]);
+        let ctx = vis.context(pose, &[]);
         let mesh = ShadowMesh::indexed(s.vertices.iter().map(p3).collect(), s.triangles.clone());
         let mut centres = vec![ctx.camera_centre];
         centres.extend(ctx.projector.as_ref().map(|d| d.centre));
@@ -653,7 +597,7 @@ mod tests {
                 assert_eq!(seen(&col), want, "{name}: column");
                 assert_eq!(col, vis.column_parallel(pose, &[]), "{name}: two threads");
                 assert_eq!(vis.visible_among(&all, pose, &[]), want, "{name}: per segment");
-                let ctx = PoseContext::new(&vis, pose, &[]);
+                let ctx = vis.context(pose, &[]);
                 let in_cones = (0..s.face_count())
                     .filter(|&i| vis.in_cones(&ctx, &s.centroids[i], &s.normals[i]))
                     .count();
@@ -704,7 +648,7 @@ mod tests {
                     Occluder::new(Arc::new(shape), Pose::new(at.coords, axis))
                 })
                 .collect();
-            let ctx = PoseContext::new(&vis, &pose, &[]);
+            let ctx = vis.context(&pose, &[]);
             let mut centres = vec![ctx.camera_centre];
             centres.extend(ctx.projector.as_ref().map(|d| d.centre));
             let mut by_part = 0;
@@ -725,7 +669,7 @@ mod tests {
                 })
                 .collect();
             assert_eq!(seen(&vis.column(&pose, &occluders)), want);
-            let with = PoseContext::new(&vis, &pose, &occluders);
+            let with = vis.context(&pose, &occluders);
             narrowed += vis
                 .clusters
                 .clusters()
