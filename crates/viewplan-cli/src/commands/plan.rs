@@ -23,7 +23,7 @@ pub struct PlanArgs {
     #[arg(long, default_value_t = 60.0)]
     cover_time_limit: f64,
     /// Choose the fewest poses that see at least this share (0–1) of the inspectable faces,
-    /// e.g. 0.995. Default: for global, what the cell can see less 0.1 point, at most 0.998;
+    /// e.g. 0.995, and as much of the area the poses can see. Default: for global, what the cell can see less 0.1 point, at most 0.998;
     /// for bc, ws and bo, every face some pose sees.
     #[arg(long)]
     coverage_target: Option<f64>,
@@ -98,14 +98,15 @@ pub fn run(args: &PlanArgs) -> Result<()> {
     }
     if let Some(g) = &plan.global {
         println!(
-            "global: pool {} ({} feasible, {} sampled, {} aimed, {} generated), target {:.2} %, \
-             start {} poses, LP bound of the pool {}{}",
+            "global: pool {} ({} feasible, {} sampled, {} aimed, {} generated), target {:.2} % \
+             ({:.2} % of the area), start {} poses, LP bound of the pool {}{}",
             plan.refinement.pool.len(),
             g.pool.feasible,
             g.pool.sampled,
             g.pool.aimed,
             g.pool.generated,
             100.0 * g.coverage_target,
+            100.0 * g.required_area_share,
             g.start_poses,
             g.lp_bound.map_or("not proven".to_string(), |b| format!("{b:.2}")),
             if g.rounds_exhausted {

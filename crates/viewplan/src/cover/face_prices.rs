@@ -7,7 +7,7 @@
 //! price is exactly its LP reduced cost's complement, and a new pose seeing part of a merged
 //! row is credited for the part it sees.
 
-use super::{ilp, reduce, rows_of};
+use super::{ilp, reduce, rows_of, Requirement};
 use crate::bitset::BitSet;
 use crate::visibility::VisibilityMatrix;
 
@@ -85,7 +85,14 @@ fn prices_of_rows(
     }
     let (unique, weights, merged_into) = reduce::merge_identical_indexed(rows_of(matrix, &faces));
     let n = matrix.pose_count();
-    let lp = ilp::partial_cover(&unique, &weights, required, n, ilp::Solve::lp(time_limit))?;
+    let lp = ilp::partial_cover(
+        &unique,
+        &weights,
+        &[],
+        Requirement::faces_only(required),
+        n,
+        ilp::Solve::lp(time_limit),
+    )?;
     // Rows `y_r − Σ x_j ≤ 0` of a minimisation: HiGHS's duals are ≤ 0, the price is −dual.
     let mut price = vec![0.0; matrix.face_count()];
     for (k, &f) in faces.iter().enumerate() {

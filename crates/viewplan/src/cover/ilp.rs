@@ -7,6 +7,7 @@ use std::time::{Duration, Instant};
 
 use highs::{ColProblem, HighsModelStatus, Model, RowProblem, Sense, SolvedModel};
 
+use super::requirement::Requirement;
 use crate::bitset::BitSet;
 
 /// How to solve: the ILP or its LP relaxation, and a time limit in seconds from when the
@@ -250,50 +251,67 @@ const OFTEN_SEEN: usize = 6;
 /// Rows left out whose cover by a solution is below this are added with the uncovered ones.
 const NEARLY_UNCOVERED: f64 = 1.5;
 
-/// The partial cover: the fewest poses whose rows weigh at least `required` together; its LP
-/// relaxation is solved with rows added on demand. Most faces of a large part are seen by many poses, and a
-/// cover sees them anyway; the model first counts every row seen by at least
-/// `OFTEN_SEEN` poses as covered, and adds those a solution leaves uncovered before solving
-/// again. Counting rows as covered for free relaxes the problem, so each model's LP optimum
-/// is a lower bound on the full one; a solution that does cover every row left out is
-/// feasible for the full problem, hence optimal for it. (On the 69 000-face rabbit the full
-/// LP over 300 poses did not finish in 30 s.) The duals of rows left out are 0.
+/// The partial cover: the fewest poses whose rows weigh at least `required.faces` together
+/// and, where `required.area` is positive, have at least that area (`row_areas`, per row;
+/// may be empty when the area is not asked for). Its LP relaxation is solved with rows added
+/// on demand. Most faces of a large part are seen by many poses, and a cover sees them
+/// anyway; the model first counts every row seen by at least `OFTEN_SEEN` poses as covered,
+/// and adds those a solution leaves uncovered before solving again. Counting rows as covered
+/// for free relaxes the problem, so each model's LP optimum is a lower bound on the full one;
+/// a solution that does cover every row left out is feasible for the full problem, hence
+/// optimal for it. (On the 69 000-face rabbit the full LP over 300 poses did not finish in
+/// 30 s.) The duals of rows left out are 0; the face rows' duals come first, then the count
+/// row's (and the area row's, when there is one).
 pub fn partial_cover(
     rows: &[BitSet],
     weights: &[usize],
-    required: usize,
+    row_areas: &[f64],
+    required: Requirement,
     poses: usize,
     how: Solve,
 ) -> Option<IlpOutcome> {
+    let by_area = required.area > 0.0;
     // The ILP gets every row at once: each round of rows would restart its search and share
     // out its time limit (on the Table I hirth that cost a pose in one run of five).
     if how.integer {
-        return partial_cover_of_rows(rows, weights, required, poses, how);
+        return partial_cover_of_rows(rows, weights, row_areas, required, poses, how);
     }
     let often = OFTEN_SEEN.max(poses / 8);
     let mut modelled: Vec<bool> = rows.iter().map(|r| r.count() < often).collect();
     loop {
         let ids: Vec<usize> = (0..rows.len()).filter(|&r| modelled[r]).collect();
-        let free: usize = (0..rows.len())
-            .filter(|&r| !modelled[r])
-            .map(|r| weights[r])
-            .sum();
+        let free = |r: &usize| !modelled[*r];
+        let free_faces: usize = (0..rows.len()).filter(free).map(|r| weights[r]).sum();
+        let free_area: f64 = if by_area {
+            (0..rows.len()).filter(free).map(|r| row_areas[r]).sum()
+        } else {
+            0.0
+        };
         let sub_rows: Vec<BitSet> = ids.iter().map(|&r| rows[r].clone()).collect();
         let sub_weights: Vec<usize> = ids.iter().map(|&r| weights[r]).collect();
+        let sub_areas: Vec<f64> = if by_area {
+            ids.iter().map(|&r| row_areas[r]).collect()
+        } else {
+            Vec::new()
+        };
+        let left = Requirement {
+            faces: required.faces.saturating_sub(free_faces),
+            area: (required.area - free_area).max(0.0),
+        };
         // Every round's solve runs to the one deadline of `how`.
-        let mut out =
-            partial_cover_of_rows(&sub_rows, &sub_weights, required.saturating_sub(free), poses, how)?;
+        let mut out = partial_cover_of_rows(&sub_rows, &sub_weights, &sub_areas, left, poses, how)?;
         // How much the solution covers each row left out (`None` for modelled rows).
         let cover: Vec<Option<f64>> = (0..rows.len())
             .map(|r| (!modelled[r]).then(|| rows[r].ones().map(|p| out.x[p]).sum::<f64>()))
             .collect();
         if !cover.iter().flatten().any(|&c| c < 1.0 - 1e-9) {
             if !out.row_duals.is_empty() {
-                let mut duals = vec![0.0; rows.len() + 1];
+                let targets = out.row_duals.len() - ids.len();
+                let mut duals = vec![0.0; rows.len() + targets];
                 for (k, &r) in ids.iter().enumerate() {
                     duals[r] = out.row_duals[k];
                 }
-                duals[rows.len()] = out.row_duals[ids.len()];
+                duals[rows.len()..].copy_from_slice(&out.row_duals[ids.len()..]);
                 out.row_duals = duals;
             }
             return Some(out);
@@ -313,7 +331,8 @@ pub fn partial_cover(
 fn partial_cover_of_rows(
     rows: &[BitSet],
     weights: &[usize],
-    required: usize,
+    row_areas: &[f64],
+    required: Requirement,
     poses: usize,
     how: Solve,
 ) -> Option<IlpOutcome> {
@@ -334,9 +353,19 @@ fn partial_cover_of_rows(
         pb.add_row(..=0.0, f);
     }
     pb.add_row(
-        required as f64..,
+        required.faces as f64..,
         y.iter().zip(weights).map(|(c, w)| (*c, *w as f64)),
     );
+    if required.area > 0.0 {
+        // In units of the mean row area, so that its coefficients are near 1 as the count
+        // row's are (HiGHS scales rows, but mm² against m² is a factor of 10⁶ either way).
+        let unit = row_areas.iter().sum::<f64>() / rows.len().max(1) as f64;
+        let unit = if unit > 0.0 { unit } else { 1.0 };
+        pb.add_row(
+            required.area / unit..,
+            y.iter().zip(row_areas).map(|(c, a)| (*c, a / unit)),
+        );
+    }
     solve(pb.optimise(Sense::Minimise), poses, &how)
 }
 

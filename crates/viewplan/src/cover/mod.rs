@@ -12,6 +12,7 @@ pub mod greedy;
 pub mod ilp;
 pub mod reduce;
 pub mod repair;
+pub mod requirement;
 pub mod restricted_master;
 pub mod row_generation;
 pub mod sifting;
@@ -25,7 +26,8 @@ use crate::error::Error;
 use crate::visibility::VisibilityMatrix;
 
 pub use face_prices::{face_prices, FacePrices};
-pub use greedy::{greedy, greedy_weighted};
+pub use greedy::{greedy, greedy_partial, greedy_weighted};
+pub use requirement::{area_of, Requirement};
 pub use restricted_master::RestrictedMaster;
 pub use sifting::{WorkingSet, SIFTING_POOL};
 
@@ -37,8 +39,9 @@ pub struct CoverOptions {
     /// Solve the ILP (false: greedy only).
     pub exact: bool,
     /// `None`: cover every face some pose sees (design §7). `Some(t)`: the fewest poses
-    /// that together see at least the share `t` of the inspectable faces (a partial cover;
-    /// capped at what the poses can see at all).
+    /// that together see at least the share `t` of the inspectable faces, by count (capped
+    /// at what the poses can see at all) and by area (the share `t` of the area the poses
+    /// can see; see [`Requirement`]) — a partial cover.
     pub coverage_target: Option<f64>,
 }
 
@@ -161,14 +164,20 @@ pub(crate) fn rows_of(matrix: &VisibilityMatrix, faces: &[usize]) -> Vec<BitSet>
     rows
 }
 
-/// Solves the set cover of the inspectable faces (`inspectable`) by the poses of `matrix`.
-/// Partial covers of pools above [`SIFTING_POOL`] poses go through [`sifting`].
-pub fn solve(matrix: &VisibilityMatrix, inspectable: &BitSet, opts: &CoverOptions) -> CoverSolution {
+/// Solves the set cover of the inspectable faces (`inspectable`) by the poses of `matrix`;
+/// `areas` (per face of the mesh) weigh a partial cover's area requirement. Partial covers of
+/// pools above [`SIFTING_POOL`] poses go through [`sifting`].
+pub fn solve(
+    matrix: &VisibilityMatrix,
+    inspectable: &BitSet,
+    areas: &[f64],
+    opts: &CoverOptions,
+) -> CoverSolution {
     match opts.coverage_target {
         Some(target) if opts.exact && matrix.pose_count() > SIFTING_POOL => {
-            sifting::solve_sifted(matrix, inspectable, target, opts)
+            sifting::solve_sifted(matrix, inspectable, areas, target, opts)
         }
-        _ => solve_directly(matrix, inspectable, opts, true),
+        _ => solve_directly(matrix, inspectable, areas, opts, true),
     }
 }
 
@@ -177,6 +186,7 @@ pub fn solve(matrix: &VisibilityMatrix, inspectable: &BitSet, opts: &CoverOption
 pub(crate) fn solve_directly(
     matrix: &VisibilityMatrix,
     inspectable: &BitSet,
+    areas: &[f64],
     opts: &CoverOptions,
     with_lp_bound: bool,
 ) -> CoverSolution {
@@ -192,7 +202,7 @@ pub(crate) fn solve_directly(
             uncoverable.push(f);
         }
     }
-    let (unique, weights) = reduce::merge_identical(rows_of(matrix, &faces));
+    let (unique, weights, merged_into) = reduce::merge_identical_indexed(rows_of(matrix, &faces));
     let model = Model {
         uncoverable,
         rows: faces.len(),
@@ -201,8 +211,18 @@ pub(crate) fn solve_directly(
     };
     match opts.coverage_target {
         Some(target) => {
-            let required = required_faces(target, inspectable.count(), faces.len());
-            solve_partial(&unique, &weights, required, model, opts, with_lp_bound)
+            let coverable = BitSet::from_indices(matrix.face_count(), faces.clone());
+            let required = Requirement::of_target(target, inspectable.count(), &coverable, areas);
+            let mut row_areas = vec![0.0; unique.len()];
+            for (k, &f) in faces.iter().enumerate() {
+                row_areas[merged_into[k]] += areas[f];
+            }
+            let rows = PartialRows {
+                rows: &unique,
+                weights: &weights,
+                areas: &row_areas,
+            };
+            solve_partial(rows, required, model, opts, with_lp_bound)
         }
         None => solve_full(unique, model, opts),
     }
@@ -269,42 +289,71 @@ fn solve_full(unique: Vec<BitSet>, model: Model, opts: &CoverOptions) -> CoverSo
     finish(sol, exact, greedy_cover, opts.exact, t0)
 }
 
-/// The fewest poses whose merged rows (weighted by the faces they stand for) reach
-/// `required`. Dominated rows cannot be dropped here: every face counts towards the target.
+/// A partial cover's merged rows, with the faces each stands for and their area.
+struct PartialRows<'a> {
+    rows: &'a [BitSet],
+    weights: &'a [usize],
+    areas: &'a [f64],
+}
+
+/// The fewest poses whose merged rows (weighted by the faces they stand for and by their
+/// area) meet `required`. Dominated rows cannot be dropped here: every face counts towards
+/// the target.
 fn solve_partial(
-    unique: &[BitSet],
-    weights: &[usize],
-    required: usize,
+    m: PartialRows,
+    required: Requirement,
     model: Model,
     opts: &CoverOptions,
     with_lp_bound: bool,
 ) -> CoverSolution {
     let (n, t0) = (model.poses, model.t0);
-    let greedy_cover = greedy_weighted(unique, weights, n, required);
-    let mut sol = CoverSolution::unsolved(model.uncoverable, model.rows, unique.len(), unique.len());
-    if required == 0 {
+    let greedy_cover = greedy_partial(&[], m.rows, m.weights, m.areas, required, n);
+    let mut sol = CoverSolution::unsolved(model.uncoverable, model.rows, m.rows.len(), m.rows.len());
+    if required.faces == 0 {
         sol.seconds = t0.elapsed().as_secs_f64();
         return sol;
     }
     let remaining = || seconds_left(opts.time_limit, t0);
+    let partial = |required, how| ilp::partial_cover(m.rows, m.weights, m.areas, required, n, how);
+    let by_count = Requirement::faces_only(required.faces);
+    // The LP of the count alone: a relaxation, so still a bound.
     if with_lp_bound {
-        sol.lp_bound = ilp::partial_cover(unique, weights, required, n, ilp::Solve::lp(remaining()))
+        sol.lp_bound = partial(by_count, ilp::Solve::lp(remaining()))
             .map(|o| o.dual_bound)
             .unwrap_or(0.0);
     }
-    let weight_of = |chosen: &[usize]| -> usize {
-        unique
-            .iter()
-            .zip(weights)
-            .filter(|(row, _)| chosen.iter().any(|&p| row.get(p)))
-            .map(|(_, w)| w)
-            .sum()
+    let meets = |chosen: &[usize]| -> bool {
+        let seen = |r: &usize| chosen.iter().any(|&p| m.rows[*r].get(p));
+        let rows: Vec<usize> = (0..m.rows.len()).filter(seen).collect();
+        required.met(
+            rows.iter().map(|&r| m.weights[r]).sum(),
+            rows.iter().map(|&r| m.areas[r]).sum(),
+        )
     };
-    let exact = opts
-        .exact
-        .then(|| ilp::partial_cover(unique, weights, required, n, ilp::Solve::ilp(remaining())))
-        .flatten()
-        .filter(|o| weight_of(&o.chosen) >= required);
+    // The ILP of the count first, the area row only where its cover misses the area: most
+    // covers of the count have the area anyway, and with the row from the start HiGHS took
+    // longer (`bench table1 --runs 5`, per global run: the bracket's cover 15.1 → 22.9 s, the
+    // hirth's 7.1 → 9.8 s, the rabbit's sampled ILP found no cover in its time in some runs).
+    let exact = opts.exact.then(|| {
+        let first = partial(by_count, ilp::Solve::ilp(remaining()))?;
+        if meets(&first.chosen) || required.area <= 0.0 {
+            return Some(first);
+        }
+        // The count's cover completed by area: a cover of the requirement, and the fallback
+        // where the ILP with the area row finds nothing better in the time left. The count's
+        // dual bound still bounds it.
+        let completed = greedy_partial(&first.chosen, m.rows, m.weights, m.areas, required, n);
+        let second = partial(required, ilp::Solve::ilp(remaining()))
+            .filter(|o| meets(&o.chosen) && o.chosen.len() <= completed.len());
+        Some(second.unwrap_or(ilp::IlpOutcome {
+            optimal: false,
+            dual_bound: first.dual_bound,
+            x: Vec::new(),
+            row_duals: Vec::new(),
+            chosen: completed,
+        }))
+    });
+    let exact = exact.flatten().filter(|o| meets(&o.chosen));
     finish(sol, exact, greedy_cover, opts.exact, t0)
 }
 
@@ -431,7 +480,7 @@ mod tests {
                 .collect();
             let m = VisibilityMatrix::from_columns(faces, cols);
             let all = BitSet::from_fn(faces, |_| true);
-            let sol = solve(&m, &all, &CoverOptions::default());
+            let sol = solve(&m, &all, &vec![1.0; faces], &CoverOptions::default());
             let seen = m.union_all();
             assert_eq!(
                 sol.uncoverable.len(),
@@ -546,7 +595,7 @@ mod tests {
         let mut greedy_off = 0;
         for (trial, m) in cap_covers(200).iter().enumerate() {
             let all = BitSet::from_fn(m.face_count(), |_| true);
-            let sol = solve(m, &all, &CoverOptions::default());
+            let sol = solve(m, &all, &vec![1.0; m.face_count()], &CoverOptions::default());
             let (rows, best) = rows_and_optimum(m);
             assert_eq!(sol.status, CoverStatus::Optimal, "trial {trial}");
             assert_eq!(sol.chosen.len(), best, "trial {trial}: ILP vs exhaustive search");
@@ -558,15 +607,31 @@ mod tests {
 
     #[test]
     fn partial_cover_is_optimal_against_brute_force() {
+        // By count and by area: faces of random sizes (a few large), so that the area
+        // half of the requirement binds in some trials and the count half in others.
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(8);
-        for trial in 0..20 {
+        let mut area_bound = 0;
+        for trial in 0..40 {
             let n = rng.random_range(3..=12);
             let faces = rng.random_range(10..50);
+            // Large faces are seen by fewer poses (as on a part, where the large ones are
+            // also the ones some poses see edge-on).
+            let large: Vec<bool> = (0..faces).map(|_| rng.random_bool(0.15)).collect();
+            let areas: Vec<f64> = large
+                .iter()
+                .map(|&l| {
+                    if l {
+                        rng.random_range(5.0..20.0)
+                    } else {
+                        rng.random_range(0.1..1.0)
+                    }
+                })
+                .collect();
             let cols: Vec<BitSet> = (0..n)
                 .map(|_| {
                     let mut c = BitSet::new(faces);
-                    for f in 0..faces {
-                        if rng.random_bool(0.2) {
+                    for (f, &l) in large.iter().enumerate() {
+                        if rng.random_bool(if l { 0.1 } else { 0.25 }) {
                             c.set(f);
                         }
                     }
@@ -580,9 +645,10 @@ mod tests {
                 coverage_target: Some(target),
                 ..CoverOptions::default()
             };
-            let sol = solve(&m, &all, &opts);
-            let coverable = m.union_all().count();
-            let required = ((target * faces as f64).ceil() as usize).min(coverable);
+            let sol = solve(&m, &all, &areas, &opts);
+            let coverable = m.union_all();
+            let required = ((target * faces as f64).ceil() as usize).min(coverable.count());
+            let required_area: f64 = target * coverable.ones().map(|f| areas[f]).sum::<f64>();
             let seen = |mask: u32| {
                 let mut u = BitSet::new(faces);
                 for (p, c) in cols.iter().enumerate() {
@@ -590,15 +656,27 @@ mod tests {
                         u.union_with(c);
                     }
                 }
-                u.count()
+                (u.count(), u.ones().map(|f| areas[f]).sum::<f64>())
             };
-            let best = (0u32..1 << n)
-                .filter(|&mk| seen(mk) >= required)
-                .map(|mk| mk.count_ones() as usize)
-                .min()
-                .unwrap();
+            let meets = |mask: u32| {
+                let (k, a) = seen(mask);
+                k >= required && a >= required_area * (1.0 - 1e-9)
+            };
+            let fewest = |ok: &dyn Fn(u32) -> bool| {
+                (0u32..1 << n)
+                    .filter(|&mk| ok(mk))
+                    .map(|mk| mk.count_ones() as usize)
+                    .min()
+                    .unwrap()
+            };
+            let best = fewest(&meets);
+            if best > fewest(&|mk| seen(mk).0 >= required) {
+                area_bound += 1;
+            }
             let mask: u32 = sol.chosen.iter().map(|&p| 1u32 << p).sum();
-            assert!(seen(mask) >= required, "trial {trial}: target met");
+            assert!(meets(mask), "trial {trial}: target met by count and by area");
+            let greedy_mask: u32 = sol.greedy.iter().map(|&p| 1u32 << p).sum();
+            assert!(meets(greedy_mask), "trial {trial}: greedy meets it too");
             assert_eq!(sol.status, CoverStatus::Optimal);
             assert_eq!(
                 sol.chosen.len(),
@@ -607,5 +685,9 @@ mod tests {
             );
             assert!(sol.lp_bound <= best as f64 + 1e-9 && best <= sol.greedy.len());
         }
+        assert!(
+            area_bound > 3,
+            "the area requirement costs a pose in {area_bound} trials"
+        );
     }
 }

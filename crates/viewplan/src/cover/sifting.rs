@@ -20,8 +20,8 @@ use rayon::prelude::*;
 
 use super::face_prices::face_prices_in_pool;
 use super::{
-    gap, poses_at_least, required_faces, seconds_left, solve_directly, CoverOptions, CoverSolution,
-    CoverStatus,
+    area_of, gap, poses_at_least, seconds_left, solve_directly, CoverOptions, CoverSolution, CoverStatus,
+    Requirement,
 };
 use crate::bitset::BitSet;
 use crate::visibility::VisibilityMatrix;
@@ -37,18 +37,24 @@ const ADD_PER_ROUND: usize = 100;
 const SIFTING_SHARE: f64 = 0.4;
 
 /// Greedy partial cover straight from the columns (the same choice as the row-wise greedy on
-/// merged rows: the pose that sees most wanted faces not yet seen, the lowest index on ties),
-/// until `required` faces are seen or no pose adds any.
-pub(super) fn greedy_columns(matrix: &VisibilityMatrix, wanted: &BitSet, required: usize) -> Vec<usize> {
+/// merged rows, [`super::greedy_partial`]: the pose that sees most wanted faces not yet seen,
+/// the lowest index on ties, until `required.faces` are seen; then the pose adding the most
+/// area of them until `required.area` is), or until no pose adds any.
+pub(super) fn greedy_columns(
+    matrix: &VisibilityMatrix,
+    wanted: &BitSet,
+    areas: &[f64],
+    required: Requirement,
+) -> Vec<usize> {
     let mut left = wanted.clone();
-    let mut have = 0;
+    let (mut faces, mut area) = (0, 0.0);
     let mut chosen = Vec::new();
-    while have < required {
-        let (best, gain) = (0..matrix.pose_count())
+    let best_of = |gain: &(dyn Fn(usize) -> f64 + Sync)| {
+        (0..matrix.pose_count())
             .into_par_iter()
-            .map(|j| (j, matrix.column(j).count_and(&left)))
+            .map(|j| (j, gain(j)))
             .reduce(
-                || (usize::MAX, 0),
+                || (usize::MAX, 0.0),
                 |a, b| {
                     if b.1 > a.1 || (b.1 == a.1 && b.0 < a.0) {
                         b
@@ -56,31 +62,53 @@ pub(super) fn greedy_columns(matrix: &VisibilityMatrix, wanted: &BitSet, require
                         a
                     }
                 },
-            );
-        if gain == 0 {
+            )
+    };
+    loop {
+        let (best, gain) = if faces < required.faces {
+            best_of(&|j| matrix.column(j).count_and(&left) as f64)
+        } else if area < required.area {
+            best_of(&|j| {
+                let mut new = matrix.column(j).clone();
+                new.intersect_with(&left);
+                area_of(&new, areas)
+            })
+        } else {
+            break;
+        };
+        if gain <= 0.0 {
             break;
         }
-        left.subtract(matrix.column(best));
-        have += gain;
+        let mut new = matrix.column(best).clone();
+        new.intersect_with(&left);
+        faces += new.count();
+        if required.area > 0.0 {
+            area += area_of(&new, areas);
+        }
+        left.subtract(&new);
         chosen.push(best);
     }
     chosen
 }
 
-/// The partial cover of `inspectable` reaching `target` by the poses of a large `matrix`.
+/// The partial cover of `inspectable` reaching `target` (by count and by the face areas
+/// `areas`) by the poses of a large `matrix`. The LP rounds price the face count only: their
+/// bound is that of a relaxation, hence still a bound.
 pub(super) fn solve_sifted(
     matrix: &VisibilityMatrix,
     inspectable: &BitSet,
+    areas: &[f64],
     target: f64,
     opts: &CoverOptions,
 ) -> CoverSolution {
-    sift(matrix, inspectable, target, opts, START_POSES)
+    sift(matrix, inspectable, areas, target, opts, START_POSES)
 }
 
 /// [`solve_sifted`] with `start_poses` of the most-seeing poses in the first working set.
 fn sift(
     matrix: &VisibilityMatrix,
     inspectable: &BitSet,
+    areas: &[f64],
     target: f64,
     opts: &CoverOptions,
     start_poses: usize,
@@ -92,8 +120,9 @@ fn sift(
     let mut wanted = inspectable.clone();
     wanted.intersect_with(&seen);
     let uncoverable: Vec<usize> = inspectable.ones().filter(|&f| !seen.get(f)).collect();
-    let required = required_faces(target, inspectable.count(), wanted.count());
-    let mut greedy = greedy_columns(matrix, &wanted, required);
+    let requirement = Requirement::of_target(target, inspectable.count(), &wanted, areas);
+    let required = requirement.faces;
+    let mut greedy = greedy_columns(matrix, &wanted, areas, requirement);
 
     // The working set: greedy's poses, then the poses that see most.
     let mut in_set = vec![false; n];
@@ -157,9 +186,13 @@ fn sift(
         ..*opts
     };
     // Its own LP bound would only bound covers by the working set: skipped.
-    let inner = solve_directly(&sub, inspectable, &sub_opts, false);
+    let inner = solve_directly(&sub, inspectable, areas, &sub_opts, false);
     let mut chosen: Vec<usize> = inner.chosen.iter().map(|&k| working[k]).collect();
-    let ilp_used = !chosen.is_empty() && chosen.len() <= greedy.len();
+    // The working set's ILP asks for the target of what the working set sees; the pool's
+    // requirement may be more.
+    let mut seen = matrix.union(&chosen);
+    seen.intersect_with(&wanted);
+    let ilp_used = !chosen.is_empty() && chosen.len() <= greedy.len() && requirement.met_by(&seen, areas);
     if !ilp_used {
         chosen = greedy.clone();
     }
@@ -279,6 +312,7 @@ mod tests {
     use super::*;
     use crate::cover::greedy::greedy_weighted;
     use crate::cover::{face_prices, reduce, rows_of};
+    use crate::cover::{greedy_partial, required_faces};
     use rand::{Rng, SeedableRng};
 
     fn random_pool(seed: u64, faces: usize, poses: usize) -> VisibilityMatrix {
@@ -301,12 +335,31 @@ mod tests {
             let m = random_pool(seed, 400, 60);
             let all = BitSet::from_fn(400, |_| true);
             let faces: Vec<usize> = m.union_all().ones().collect();
-            let (rows, weights) = reduce::merge_identical(rows_of(&m, &faces));
+            let (rows, weights, merged_into) = reduce::merge_identical_indexed(rows_of(&m, &faces));
             let required = faces.len() * 9 / 10;
             assert_eq!(
-                greedy_columns(&m, &all, required),
+                greedy_columns(&m, &all, &[], Requirement::faces_only(required)),
                 greedy_weighted(&rows, &weights, m.pose_count(), required)
             );
+            // By area too, once the count is met: faces of sizes 1 to 8, a high area share.
+            // (Integral areas: both sum them exactly, whatever the order.)
+            let areas: Vec<f64> = (0..400)
+                .map(|f| (1 + (f * 7 + seed as usize) % 8) as f64)
+                .collect();
+            let mut row_areas = vec![0.0; rows.len()];
+            for (k, &f) in faces.iter().enumerate() {
+                row_areas[merged_into[k]] += areas[f];
+            }
+            let r = Requirement {
+                faces: faces.len() / 2,
+                area: 0.97 * faces.iter().map(|&f| areas[f]).sum::<f64>(),
+            };
+            let by_columns = greedy_columns(&m, &all, &areas, r);
+            assert_eq!(
+                by_columns,
+                greedy_partial(&[], &rows, &weights, &row_areas, r, m.pose_count())
+            );
+            assert!(r.met_by(&m.union(&by_columns), &areas), "seed {seed}");
         }
     }
 
@@ -321,7 +374,7 @@ mod tests {
             let all = BitSet::from_fn(600, |_| true);
             let wanted = m.union_all();
             let required = required_faces(0.9, 600, wanted.count());
-            let greedy = greedy_columns(&m, &all, required);
+            let greedy = greedy_columns(&m, &all, &[], Requirement::faces_only(required));
             let mut working: Vec<usize> = greedy.clone();
             working.extend((0..40).map(|k| (k * 7 + seed as usize) % 300));
             working.sort_unstable();
@@ -376,7 +429,7 @@ mod tests {
                 ..CoverOptions::default()
             };
             // A small first working set, so that pricing has poses to add.
-            let sifted = sift(&m, &all, 0.95, &opts, 5);
+            let sifted = sift(&m, &all, &[1.0; 800], 0.95, &opts, 5);
             let ws = sifted.working_set.unwrap();
             assert!(ws.lp_converged, "seed {seed}: {ws:?}");
             assert!(ws.rounds > 1, "seed {seed}: pricing added poses: {ws:?}");

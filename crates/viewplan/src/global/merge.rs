@@ -11,6 +11,7 @@ use rayon::prelude::*;
 
 use super::pricing::{search_nearby, SearchOptions};
 use crate::bitset::BitSet;
+use crate::cover::Requirement;
 use crate::refine::{PoseOrigin, PosePool};
 use crate::scene::Scene;
 
@@ -19,14 +20,14 @@ const NEIGHBOURS: usize = 3;
 /// Merge rounds at most.
 const ROUNDS: usize = 6;
 
-/// Merges pairs of `chosen` (pool indices) while the cover keeps seeing `required`
-/// inspectable faces; new configurations join `pool`. Returns the new cover (sorted) and how
+/// Merges pairs of `chosen` (pool indices) while the cover keeps meeting `required` over the
+/// inspectable faces (by count and by area); new configurations join `pool`. Returns the new cover (sorted) and how
 /// many merges were made. Deterministic for `seed` at any thread count.
 pub fn merge_pairs(
     scene: &Scene,
     pool: &mut PosePool,
     mut chosen: Vec<usize>,
-    required: usize,
+    required: Requirement,
     search: &SearchOptions,
     seed: u64,
 ) -> (Vec<usize>, usize) {
@@ -46,7 +47,7 @@ pub fn merge_pairs(
             .collect();
         let hits = pool.visibility.face_hits(&chosen);
         let covered = s.ones().filter(|&f| hits[f] > 0).count();
-        let slack = covered.saturating_sub(required);
+        let slack = covered.saturating_sub(required.faces);
         // Faces only pose i sees, and faces only i and j see.
         let unique = |i: usize, j: usize| -> Vec<u32> {
             seen[i]
@@ -126,7 +127,7 @@ pub fn merge_pairs(
             let mut u = pool.visibility.union(&trial);
             u.union_with(&column);
             u.intersect_with(s);
-            if u.count() >= required {
+            if required.met_by(&u, &scene.inspectable.areas) {
                 let pose = scene.model.camera_in_object(&q);
                 pool.push(q, pose, PoseOrigin::Generated, column);
                 next.push(pool.len() - 1);

@@ -36,12 +36,12 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::cover::{self, CoverOptions, CoverSolution};
+use crate::cover::{self, CoverOptions, CoverSolution, Requirement};
 use crate::error::Error;
 use crate::reachable::ReachableSurface;
 use crate::refine::{PoseOrigin, PosePool};
 use crate::scene::Scene;
-use sampled_cover::{covered_faces, exact_cover, face_sample};
+use sampled_cover::{covered, exact_cover, face_sample};
 
 pub use adaptive_pool::{AimOptions, AimRound};
 pub use column_generation::{GenerationOptions, GenerationRound, LpTarget};
@@ -139,9 +139,12 @@ pub struct PoolCounts {
 /// What the global method did.
 #[derive(Clone, Debug, Serialize)]
 pub struct GlobalReport {
-    /// The share of the inspectable faces asked for, and the face count it means.
+    /// The share of the inspectable faces asked for, the face count it means, and the share
+    /// of the inspectable area (that share of what the poses can see; see
+    /// [`cover::Requirement`]).
     pub coverage_target: f64,
     pub required_faces: usize,
+    pub required_area_share: f64,
     pub pool: PoolCounts,
     /// Poses in the last LP.
     pub active: usize,
@@ -193,6 +196,7 @@ pub fn optimise(
     cover_opts: &CoverOptions,
 ) -> GlobalResult {
     let s = &scene.inspectable;
+    let areas = &s.areas;
     for (q, c) in reach.configurations.iter().zip(reach.visibility.columns()) {
         let pose = scene.model.camera_in_object(q);
         pool.push(q.clone(), pose, PoseOrigin::Sampled, c.clone());
@@ -217,7 +221,7 @@ pub fn optimise(
             .coverage_target
             .or(opts.coverage_target)
             .unwrap_or_else(|| auto_target(seen.count() as f64 / s.count as f64));
-        (target, cover::required_faces(target, s.count, coverable.count()))
+        (target, Requirement::of_target(target, s.count, &coverable, areas))
     };
     let (mut target, mut required) = aim_of(&pool);
     let start_required = required;
@@ -228,13 +232,15 @@ pub fn optimise(
 
     // The start: the exact cover of the pool as it is.
     let t = Instant::now();
-    let first = column_generation::greedy_start(scene, &pool, required);
+    let first = column_generation::greedy_start(scene, &pool, required.faces);
     let lp_faces = face_sample(&s.mask, opts.seed);
-    let lp_at = |required: usize| LpTarget {
+    // Column generation prices poses by the face count: a relaxation of the cover's
+    // requirement, so its LP still bounds the cover from below.
+    let lp_at = |required: Requirement| LpTarget {
         required: if lp_faces.count() == s.count {
-            required
+            required.faces
         } else {
-            (required as f64 * lp_faces.count() as f64 / s.count as f64).ceil() as usize
+            (required.faces as f64 * lp_faces.count() as f64 / s.count as f64).ceil() as usize
         },
         faces: lp_faces.clone(),
         time_limit: lp_limit,
@@ -252,8 +258,17 @@ pub fn optimise(
         time_limit: (cover_opts.time_limit / 4.0).min(START_TIME_LIMIT),
         ..exact_at(target)
     };
-    let start = exact_cover(&pool, &priced.active, &s.mask, &lp_faces, required, &start_opts);
-    let start_faces = covered_faces(&pool, &start.chosen, &s.mask);
+    let start = exact_cover(
+        &pool,
+        &priced.active,
+        &s.mask,
+        &lp_faces,
+        areas,
+        required,
+        &start_opts,
+    );
+    let start_seen = covered(&pool, &start.chosen, &s.mask);
+    let start_faces = start_seen.count();
     seconds.start = t.elapsed().as_secs_f64();
 
     // Column generation with search. Generated poses may see faces nothing in the pool saw
@@ -277,12 +292,12 @@ pub fn optimise(
         rounds.append(&mut searched.rounds);
         active = searched.active;
         let (t2, r2) = aim_of(&pool);
-        if r2 < required + (s.count / 1000).max(1) {
+        if r2.faces < required.faces + (s.count / 1000).max(1) {
             break;
         }
         (target, required) = (t2, r2);
         // The active set must reach the new requirement for the LP to be feasible.
-        for k in column_generation::greedy_start(scene, &pool, required) {
+        for k in column_generation::greedy_start(scene, &pool, required.faces) {
             if !active.contains(&k) {
                 active.push(k);
             }
@@ -307,17 +322,19 @@ pub fn optimise(
         &closed.active,
         &s.mask,
         &lp_faces,
+        areas,
         required,
         &exact_at(target),
     );
-    let faces = covered_faces(&pool, &cover.chosen, &s.mask);
+    let seen = covered(&pool, &cover.chosen, &s.mask);
+    let faces = seen.count();
     // The start stays where it meets the final requirement with fewer poses, or with as many
     // and more faces, or where the final cover failed to meet it.
-    let start_qualifies = start_faces >= required;
+    let start_qualifies = required.met_by(&start_seen, areas);
     let worse = start_qualifies
         && (cover.chosen.len() > start.chosen.len()
             || (cover.chosen.len() == start.chosen.len() && faces < start_faces)
-            || faces < required);
+            || !required.met_by(&seen, areas));
     if worse {
         cover = start.clone();
     }
@@ -352,7 +369,8 @@ pub fn optimise(
     }
     let report = GlobalReport {
         coverage_target: target,
-        required_faces: required,
+        required_faces: required.faces,
+        required_area_share: required.area / s.total_area.max(f64::MIN_POSITIVE),
         pool: count_origins(&pool),
         active: closed.active.len(),
         adaptive,
@@ -360,7 +378,7 @@ pub fn optimise(
         generation: rounds,
         start_poses: start.chosen.len(),
         start_faces,
-        start_required_faces: start_required,
+        start_required_faces: start_required.faces,
         lp_bound,
         gap,
         rounds_exhausted,
@@ -509,8 +527,15 @@ mod tests {
         // The target: what the samples see less 0.1 point, at most 99.8 %.
         let reachable = reach.faces.count() as f64 / s.count as f64;
         assert_eq!(r.coverage_target, auto_target(reachable));
-        let faces = covered_faces(&one.pool, &one.cover.chosen, &s.mask);
+        let seen = covered(&one.pool, &one.cover.chosen, &s.mask);
+        let faces = seen.count();
         assert!(faces >= r.required_faces, "{faces} < {}", r.required_faces);
+        let area = cover::area_of(&seen, &s.areas) / s.total_area;
+        assert!(
+            r.required_area_share > 0.9 && area >= r.required_area_share,
+            "area {area} < {}",
+            r.required_area_share
+        );
         // Never worse than the start: where the start meets the final requirement, no more
         // poses, and as many only with no less coverage.
         assert!(r.required_faces >= r.start_required_faces);

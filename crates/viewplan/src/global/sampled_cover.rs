@@ -3,7 +3,7 @@
 //! over a sample, is completed greedily where it falls short over all faces.
 
 use crate::bitset::BitSet;
-use crate::cover::{self, CoverOptions, CoverSolution};
+use crate::cover::{self, CoverOptions, CoverSolution, Requirement};
 use crate::refine::PosePool;
 use crate::visibility::VisibilityMatrix;
 
@@ -18,7 +18,8 @@ const MAX_LP_FACES: usize = 6_000;
 /// twice the sampling error of a 0.2 % share over 6000 faces.
 const SAMPLE_MARGIN: f64 = 0.001;
 
-/// The exact partial cover over `active` seeing `required` of the `inspectable` faces. Where
+/// The exact partial cover over `active` meeting `required` over the `inspectable` faces
+/// (`areas` per face of the mesh). Where
 /// column generation modelled a sample of the faces (`modelled`), the ILP over all of them is
 /// out of reach too (on the rabbit it did not find a bound in 30 s), so it is solved over the
 /// sample with the target raised by [`SAMPLE_MARGIN`], and kept if it reaches `required`
@@ -32,31 +33,39 @@ pub(super) fn exact_cover(
     active: &[usize],
     inspectable: &BitSet,
     modelled: &BitSet,
-    required: usize,
+    areas: &[f64],
+    required: Requirement,
     opts: &CoverOptions,
 ) -> CoverSolution {
+    let meets = |chosen: &[usize]| required.met_by(&covered(pool, chosen, inspectable), areas);
     if modelled.count() == inspectable.count() {
-        return cover_over(pool, active, inspectable.clone(), opts, true);
+        return cover_over(pool, active, inspectable.clone(), areas, opts, true);
     }
     let target = opts.coverage_target.unwrap_or(1.0);
     let o = CoverOptions {
         coverage_target: Some((target + SAMPLE_MARGIN).min(1.0)),
         ..*opts
     };
-    let mut sol = cover_over(pool, active, modelled.clone(), &o, true);
-    if !sol.chosen.is_empty() && covered_faces(pool, &sol.chosen, inspectable) >= required {
+    let mut sol = cover_over(pool, active, modelled.clone(), areas, &o, true);
+    if !sol.chosen.is_empty() && meets(&sol.chosen) {
         return sol;
     }
     let greedy_only = CoverOptions {
         exact: false,
         ..*opts
     };
-    let greedy = cover_over(pool, active, inspectable.clone(), &greedy_only, false);
+    let greedy = cover_over(pool, active, inspectable.clone(), areas, &greedy_only, false);
     if sol.chosen.is_empty() {
         return greedy;
     }
-    let completed = complete_greedily(&pool.visibility, active, &sol.chosen, inspectable, required);
-    if completed.len() > greedy.chosen.len() || covered_faces(pool, &completed, inspectable) < required {
+    let to_complete = Completion {
+        visibility: &pool.visibility,
+        active,
+        inspectable,
+        areas,
+    };
+    let completed = to_complete.greedily(&sol.chosen, required);
+    if completed.len() > greedy.chosen.len() || !meets(&completed) {
         return greedy;
     }
     sol.chosen = completed;
@@ -65,41 +74,57 @@ pub(super) fn exact_cover(
     sol
 }
 
-/// `chosen` and, one at a time, the pose of `active` that adds the most of the
-/// `inspectable` faces still unseen (the lowest index on ties), until `required` of them are
-/// seen or no pose adds any. Sorted.
-fn complete_greedily(
-    visibility: &VisibilityMatrix,
-    active: &[usize],
-    chosen: &[usize],
-    inspectable: &BitSet,
-    required: usize,
-) -> Vec<usize> {
-    let mut chosen = chosen.to_vec();
-    let mut seen = visibility.union(&chosen);
-    seen.intersect_with(inspectable);
-    while seen.count() < required {
-        let best = active
-            .iter()
-            .filter(|p| !chosen.contains(p))
-            .map(|&p| {
-                let mut new = visibility.column(p).clone();
-                new.intersect_with(inspectable);
-                new.subtract(&seen);
-                (p, new.count())
-            })
-            .max_by(|a, b| a.1.cmp(&b.1).then(b.0.cmp(&a.0)));
-        match best {
-            Some((p, gain)) if gain > 0 => {
-                seen.union_with(visibility.column(p));
-                seen.intersect_with(inspectable);
-                chosen.push(p);
+/// What a cover over a sample is completed from: the poses `active` of `visibility`, to see
+/// the `inspectable` faces (of `areas`).
+struct Completion<'a> {
+    visibility: &'a VisibilityMatrix,
+    active: &'a [usize],
+    inspectable: &'a BitSet,
+    areas: &'a [f64],
+}
+
+impl Completion<'_> {
+    /// `chosen` and, one at a time, the pose of `active` that adds the most of the
+    /// `inspectable` faces still unseen (the lowest index on ties), until `required.faces` of
+    /// them are seen; then the one adding the most area, until `required.area` is; or until
+    /// no pose adds any. Sorted.
+    fn greedily(&self, chosen: &[usize], required: Requirement) -> Vec<usize> {
+        let mut chosen = chosen.to_vec();
+        let mut seen = self.visibility.union(&chosen);
+        seen.intersect_with(self.inspectable);
+        loop {
+            let by_count = seen.count() < required.faces;
+            if !by_count && cover::area_of(&seen, self.areas) >= required.area {
+                break;
             }
-            _ => break,
+            let best = self
+                .active
+                .iter()
+                .filter(|p| !chosen.contains(p))
+                .map(|&p| {
+                    let mut new = self.visibility.column(p).clone();
+                    new.intersect_with(self.inspectable);
+                    new.subtract(&seen);
+                    let gain = if by_count {
+                        new.count() as f64
+                    } else {
+                        cover::area_of(&new, self.areas)
+                    };
+                    (p, gain)
+                })
+                .max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0)));
+            match best {
+                Some((p, gain)) if gain > 0.0 => {
+                    seen.union_with(self.visibility.column(p));
+                    seen.intersect_with(self.inspectable);
+                    chosen.push(p);
+                }
+                _ => break,
+            }
         }
+        chosen.sort_unstable();
+        chosen
     }
-    chosen.sort_unstable();
-    chosen
 }
 
 /// The exact partial cover over the poses `active` of `pool`, with its indices mapped back
@@ -111,11 +136,12 @@ fn cover_over(
     pool: &PosePool,
     active: &[usize],
     inspectable: BitSet,
+    areas: &[f64],
     opts: &CoverOptions,
     with_lp_bound: bool,
 ) -> CoverSolution {
     let m = pool.visibility.restricted_to(active);
-    let mut sol = cover::solve_directly(&m, &inspectable, opts, with_lp_bound);
+    let mut sol = cover::solve_directly(&m, &inspectable, areas, opts, with_lp_bound);
     let map = |v: &mut Vec<usize>| {
         for k in v.iter_mut() {
             *k = active[*k];
@@ -141,10 +167,11 @@ pub(super) fn face_sample(mask: &BitSet, seed: u64) -> BitSet {
     BitSet::from_indices(mask.len(), faces)
 }
 
-pub(super) fn covered_faces(pool: &PosePool, chosen: &[usize], inspectable: &BitSet) -> usize {
+/// The `inspectable` faces the poses `chosen` of `pool` see.
+pub(super) fn covered(pool: &PosePool, chosen: &[usize], inspectable: &BitSet) -> BitSet {
     let mut u = pool.visibility.union(chosen);
     u.intersect_with(inspectable);
-    u.count()
+    u
 }
 
 #[cfg(test)]
@@ -171,20 +198,31 @@ mod tests {
         );
         let inspectable = BitSet::from_fn(8, |f| f < 7);
         let active = [0, 1, 2, 3, 4];
+        let areas = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 10.0, 1.0];
+        let c = Completion {
+            visibility: &m,
+            active: &active,
+            inspectable: &inspectable,
+            areas: &areas,
+        };
+        let faces = Requirement::faces_only;
         // Six faces: pose 1 or pose 2/4 adds two inspectable faces each (pose 2's third is
         // not inspectable); the lowest index wins the tie, then one more is needed.
-        assert_eq!(complete_greedily(&m, &active, &[0], &inspectable, 5), vec![0, 1]);
-        assert_eq!(
-            complete_greedily(&m, &active, &[0], &inspectable, 6),
-            vec![0, 1, 2]
-        );
-        assert_eq!(
-            complete_greedily(&m, &active, &[0], &inspectable, 7),
-            vec![0, 1, 2]
-        );
+        assert_eq!(c.greedily(&[0], faces(5)), vec![0, 1]);
+        assert_eq!(c.greedily(&[0], faces(6)), vec![0, 1, 2]);
+        assert_eq!(c.greedily(&[0], faces(7)), vec![0, 1, 2]);
         // Already enough: nothing added; more than the active poses can see: all they add.
-        assert_eq!(complete_greedily(&m, &active, &[0], &inspectable, 3), vec![0]);
-        assert_eq!(complete_greedily(&m, &[0, 3], &[0], &inspectable, 7), vec![0, 3]);
+        assert_eq!(c.greedily(&[0], faces(3)), vec![0]);
+        let few = Completion { active: &[0, 3], ..c };
+        assert_eq!(few.greedily(&[0], faces(7)), vec![0, 3]);
+        // Five faces and area 6: {0, 1} has the faces but area 5; poses 2 and 4 each add
+        // face 6 (area 10), pose 3 only face 5: the lowest index, 2.
+        let r = Requirement { faces: 5, area: 6.0 };
+        assert_eq!(c.greedily(&[0], r), vec![0, 1, 2]);
+        // Three faces and area 12: {0} has the faces; pose 2 then adds the most area
+        // (faces 5 and 6, 11), and {0, 2} has 14.
+        let r = Requirement { faces: 3, area: 12.0 };
+        assert_eq!(c.greedily(&[0], r), vec![0, 2]);
     }
 
     #[test]

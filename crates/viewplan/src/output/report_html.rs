@@ -111,8 +111,9 @@ pub fn report_html(plan: &Plan, steps: &[PlanStep], colors: &[[u8; 3]]) -> Strin
         }),
         ("global method", match &plan.global {
             Some(g) => format!(
-                "target {:.2} %; pool {} feasible + {} sampled + {} aimed + {} generated; exact cover before the search {} poses; LP bound of the final pool {}",
+                "target {:.2} % of the faces and {:.2} % of the area; pool {} feasible + {} sampled + {} aimed + {} generated; exact cover before the search {} poses; LP bound of the final pool {}",
                 100.0 * g.coverage_target,
+                100.0 * g.required_area_share,
                 g.pool.feasible,
                 g.pool.sampled,
                 g.pool.aimed,

@@ -183,6 +183,7 @@ pub fn run_checked(
             let cover = cover::solve(
                 &refinement.pool.visibility,
                 &checked.scene.inspectable.mask,
+                &checked.scene.inspectable.areas,
                 &options.cover,
             );
             times.cover = t.elapsed().as_secs_f64();
