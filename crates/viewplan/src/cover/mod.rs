@@ -26,7 +26,7 @@ use crate::error::Error;
 use crate::visibility::VisibilityMatrix;
 
 pub use face_prices::{face_prices, FacePrices};
-pub use greedy::{greedy, greedy_partial, greedy_weighted};
+pub use greedy::{greedy, greedy_columns, greedy_partial, greedy_weighted};
 pub use requirement::{area_of, Requirement};
 pub use restricted_master::RestrictedMaster;
 pub use sifting::{WorkingSet, SIFTING_POOL};

@@ -20,8 +20,8 @@ use rayon::prelude::*;
 
 use super::face_prices::face_prices_in_pool;
 use super::{
-    area_of, gap, poses_at_least, seconds_left, solve_directly, CoverOptions, CoverSolution, CoverStatus,
-    Requirement,
+    gap, greedy_columns, poses_at_least, seconds_left, solve_directly, CoverOptions, CoverSolution,
+    CoverStatus, Requirement,
 };
 use crate::bitset::BitSet;
 use crate::visibility::VisibilityMatrix;
@@ -35,61 +35,6 @@ const START_POSES: usize = 200;
 const ADD_PER_ROUND: usize = 100;
 /// Share of the time limit the LP rounds may take; the ILP gets the rest.
 const SIFTING_SHARE: f64 = 0.4;
-
-/// Greedy partial cover straight from the columns (the same choice as the row-wise greedy on
-/// merged rows, [`super::greedy_partial`]: the pose that sees most wanted faces not yet seen,
-/// the lowest index on ties, until `required.faces` are seen; then the pose adding the most
-/// area of them until `required.area` is), or until no pose adds any.
-pub(super) fn greedy_columns(
-    matrix: &VisibilityMatrix,
-    wanted: &BitSet,
-    areas: &[f64],
-    required: Requirement,
-) -> Vec<usize> {
-    let mut left = wanted.clone();
-    let (mut faces, mut area) = (0, 0.0);
-    let mut chosen = Vec::new();
-    let best_of = |gain: &(dyn Fn(usize) -> f64 + Sync)| {
-        (0..matrix.pose_count())
-            .into_par_iter()
-            .map(|j| (j, gain(j)))
-            .reduce(
-                || (usize::MAX, 0.0),
-                |a, b| {
-                    if b.1 > a.1 || (b.1 == a.1 && b.0 < a.0) {
-                        b
-                    } else {
-                        a
-                    }
-                },
-            )
-    };
-    loop {
-        let (best, gain) = if faces < required.faces {
-            best_of(&|j| matrix.column(j).count_and(&left) as f64)
-        } else if area < required.area {
-            best_of(&|j| {
-                let mut new = matrix.column(j).clone();
-                new.intersect_with(&left);
-                area_of(&new, areas)
-            })
-        } else {
-            break;
-        };
-        if gain <= 0.0 {
-            break;
-        }
-        let mut new = matrix.column(best).clone();
-        new.intersect_with(&left);
-        faces += new.count();
-        if required.area > 0.0 {
-            area += area_of(&new, areas);
-        }
-        left.subtract(&new);
-        chosen.push(best);
-    }
-    chosen
-}
 
 /// The partial cover of `inspectable` reaching `target` (by count and by the face areas
 /// `areas`) by the poses of a large `matrix`. The LP rounds price the face count only: their
@@ -122,7 +67,8 @@ fn sift(
     let uncoverable: Vec<usize> = inspectable.ones().filter(|&f| !seen.get(f)).collect();
     let requirement = Requirement::of_target(target, inspectable.count(), &wanted, areas);
     let required = requirement.faces;
-    let mut greedy = greedy_columns(matrix, &wanted, areas, requirement);
+    let all_poses: Vec<usize> = (0..n).collect();
+    let mut greedy = greedy_columns(matrix, &all_poses, &[], &wanted, areas, requirement);
 
     // The working set: greedy's poses, then the poses that see most.
     let mut in_set = vec![false; n];
@@ -315,6 +261,10 @@ mod tests {
     use crate::cover::{greedy_partial, required_faces};
     use rand::{Rng, SeedableRng};
 
+    fn every_pose(m: &VisibilityMatrix) -> Vec<usize> {
+        (0..m.pose_count()).collect()
+    }
+
     fn random_pool(seed: u64, faces: usize, poses: usize) -> VisibilityMatrix {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
         // Faces in clusters of 8 seen together (so rows merge), poses seeing a random run
@@ -338,7 +288,14 @@ mod tests {
             let (rows, weights, merged_into) = reduce::merge_identical_indexed(rows_of(&m, &faces));
             let required = faces.len() * 9 / 10;
             assert_eq!(
-                greedy_columns(&m, &all, &[], Requirement::faces_only(required)),
+                greedy_columns(
+                    &m,
+                    &every_pose(&m),
+                    &[],
+                    &all,
+                    &[],
+                    Requirement::faces_only(required)
+                ),
                 greedy_weighted(&rows, &weights, m.pose_count(), required)
             );
             // By area too, once the count is met: faces of sizes 1 to 8, a high area share.
@@ -354,7 +311,7 @@ mod tests {
                 faces: faces.len() / 2,
                 area: 0.97 * faces.iter().map(|&f| areas[f]).sum::<f64>(),
             };
-            let by_columns = greedy_columns(&m, &all, &areas, r);
+            let by_columns = greedy_columns(&m, &every_pose(&m), &[], &all, &areas, r);
             assert_eq!(
                 by_columns,
                 greedy_partial(&[], &rows, &weights, &row_areas, r, m.pose_count())
@@ -374,7 +331,14 @@ mod tests {
             let all = BitSet::from_fn(600, |_| true);
             let wanted = m.union_all();
             let required = required_faces(0.9, 600, wanted.count());
-            let greedy = greedy_columns(&m, &all, &[], Requirement::faces_only(required));
+            let greedy = greedy_columns(
+                &m,
+                &every_pose(&m),
+                &[],
+                &all,
+                &[],
+                Requirement::faces_only(required),
+            );
             let mut working: Vec<usize> = greedy.clone();
             working.extend((0..40).map(|k| (k * 7 + seed as usize) % 300));
             working.sort_unstable();

@@ -5,7 +5,6 @@
 use crate::bitset::BitSet;
 use crate::cover::{self, CoverOptions, CoverSolution, Requirement};
 use crate::refine::PosePool;
-use crate::visibility::VisibilityMatrix;
 
 /// Column generation models at most this many inspectable faces: on a part with more, a
 /// uniform sample of them (seeded). The LP's rows are the patterns of poses seeing a face,
@@ -58,13 +57,15 @@ pub(super) fn exact_cover(
     if sol.chosen.is_empty() {
         return greedy;
     }
-    let to_complete = Completion {
-        visibility: &pool.visibility,
+    let mut completed = cover::greedy_columns(
+        &pool.visibility,
         active,
+        &sol.chosen,
         inspectable,
         areas,
-    };
-    let completed = to_complete.greedily(&sol.chosen, required);
+        required,
+    );
+    completed.sort_unstable();
     if completed.len() > greedy.chosen.len() || !meets(&completed) {
         return greedy;
     }
@@ -72,59 +73,6 @@ pub(super) fn exact_cover(
     sol.status = cover::CoverStatus::SampleCompleted;
     sol.greedy = greedy.chosen;
     sol
-}
-
-/// What a cover over a sample is completed from: the poses `active` of `visibility`, to see
-/// the `inspectable` faces (of `areas`).
-struct Completion<'a> {
-    visibility: &'a VisibilityMatrix,
-    active: &'a [usize],
-    inspectable: &'a BitSet,
-    areas: &'a [f64],
-}
-
-impl Completion<'_> {
-    /// `chosen` and, one at a time, the pose of `active` that adds the most of the
-    /// `inspectable` faces still unseen (the lowest index on ties), until `required.faces` of
-    /// them are seen; then the one adding the most area, until `required.area` is; or until
-    /// no pose adds any. Sorted.
-    fn greedily(&self, chosen: &[usize], required: Requirement) -> Vec<usize> {
-        let mut chosen = chosen.to_vec();
-        let mut seen = self.visibility.union(&chosen);
-        seen.intersect_with(self.inspectable);
-        loop {
-            let by_count = seen.count() < required.faces;
-            if !by_count && cover::area_of(&seen, self.areas) >= required.area {
-                break;
-            }
-            let best = self
-                .active
-                .iter()
-                .filter(|p| !chosen.contains(p))
-                .map(|&p| {
-                    let mut new = self.visibility.column(p).clone();
-                    new.intersect_with(self.inspectable);
-                    new.subtract(&seen);
-                    let gain = if by_count {
-                        new.count() as f64
-                    } else {
-                        cover::area_of(&new, self.areas)
-                    };
-                    (p, gain)
-                })
-                .max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0)));
-            match best {
-                Some((p, gain)) if gain > 0.0 => {
-                    seen.union_with(self.visibility.column(p));
-                    seen.intersect_with(self.inspectable);
-                    chosen.push(p);
-                }
-                _ => break,
-            }
-        }
-        chosen.sort_unstable();
-        chosen
-    }
 }
 
 /// The exact partial cover over the poses `active` of `pool`, with its indices mapped back
@@ -177,53 +125,6 @@ pub(super) fn covered(pool: &PosePool, chosen: &[usize], inspectable: &BitSet) -
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn a_sample_cover_that_falls_short_is_completed_by_the_poses_adding_most() {
-        // 8 faces, face 7 not inspectable. Poses: 0 {0,1,2}, 1 {3,4}, 2 {5,6,7}, 3 {5},
-        // 4 {6, 5}, 5 {0,1,2,3,4,5,6} (not active). The sample's cover {0} sees 3 faces.
-        let cols = [
-            vec![0, 1, 2],
-            vec![3, 4],
-            vec![5, 6, 7],
-            vec![5],
-            vec![6, 5],
-            vec![0, 1, 2, 3, 4, 5, 6],
-        ];
-        let m = VisibilityMatrix::from_columns(
-            8,
-            cols.iter()
-                .map(|c| BitSet::from_fn(8, |f| c.contains(&f)))
-                .collect(),
-        );
-        let inspectable = BitSet::from_fn(8, |f| f < 7);
-        let active = [0, 1, 2, 3, 4];
-        let areas = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 10.0, 1.0];
-        let c = Completion {
-            visibility: &m,
-            active: &active,
-            inspectable: &inspectable,
-            areas: &areas,
-        };
-        let faces = Requirement::faces_only;
-        // Six faces: pose 1 or pose 2/4 adds two inspectable faces each (pose 2's third is
-        // not inspectable); the lowest index wins the tie, then one more is needed.
-        assert_eq!(c.greedily(&[0], faces(5)), vec![0, 1]);
-        assert_eq!(c.greedily(&[0], faces(6)), vec![0, 1, 2]);
-        assert_eq!(c.greedily(&[0], faces(7)), vec![0, 1, 2]);
-        // Already enough: nothing added; more than the active poses can see: all they add.
-        assert_eq!(c.greedily(&[0], faces(3)), vec![0]);
-        let few = Completion { active: &[0, 3], ..c };
-        assert_eq!(few.greedily(&[0], faces(7)), vec![0, 3]);
-        // Five faces and area 6: {0, 1} has the faces but area 5; poses 2 and 4 each add
-        // face 6 (area 10), pose 3 only face 5: the lowest index, 2.
-        let r = Requirement { faces: 5, area: 6.0 };
-        assert_eq!(c.greedily(&[0], r), vec![0, 1, 2]);
-        // Three faces and area 12: {0} has the faces; pose 2 then adds the most area
-        // (faces 5 and 6, 11), and {0, 2} has 14.
-        let r = Requirement { faces: 3, area: 12.0 };
-        assert_eq!(c.greedily(&[0], r), vec![0, 2]);
-    }
 
     #[test]
     fn column_generation_models_a_seeded_sample_of_a_very_large_part() {
