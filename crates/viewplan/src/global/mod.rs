@@ -236,11 +236,11 @@ pub fn optimise(
     let lp_faces = face_sample(&s.mask, opts.seed);
     // Column generation prices poses by the face count: a relaxation of the cover's
     // requirement, so its LP still bounds the cover from below.
-    let lp_at = |required: Requirement| LpTarget {
+    let lp_at = |required_faces: usize| LpTarget {
         required: if lp_faces.count() == s.count {
-            required.faces
+            required_faces
         } else {
-            (required.faces as f64 * lp_faces.count() as f64 / s.count as f64).ceil() as usize
+            (required_faces as f64 * lp_faces.count() as f64 / s.count as f64).ceil() as usize
         },
         faces: lp_faces.clone(),
         time_limit: lp_limit,
@@ -248,7 +248,7 @@ pub fn optimise(
     let priced = column_generation::generate(
         scene,
         &mut pool,
-        &lp_at(required),
+        &lp_at(required.faces),
         first,
         g,
         (POOL_PRICING_ROUNDS, false),
@@ -282,7 +282,7 @@ pub fn optimise(
         let mut searched = column_generation::generate(
             scene,
             &mut pool,
-            &lp_at(required),
+            &lp_at(required.faces),
             active,
             g,
             (g.rounds, true),
@@ -307,7 +307,7 @@ pub fn optimise(
     let closed = column_generation::generate(
         scene,
         &mut pool,
-        &lp_at(required),
+        &lp_at(required.faces),
         active,
         g,
         (POOL_PRICING_ROUNDS, false),
