@@ -23,8 +23,9 @@ pub struct PlanArgs {
     #[arg(long, default_value_t = 60.0)]
     cover_time_limit: f64,
     /// Choose the fewest poses that see at least this share (0–1) of the inspectable faces,
-    /// e.g. 0.995, and as much of the area the poses can see. Default: for global, what the cell can see less 0.1 point, at most 0.998;
-    /// for bc, ws and bo, every face some pose sees.
+    /// e.g. 0.995, and that share of the area the poses can see. Default: for global, what
+    /// the cell can see less 0.1 point, at most 0.998; for bc, ws and bo, every face some pose
+    /// sees.
     #[arg(long)]
     coverage_target: Option<f64>,
     #[command(flatten)]

@@ -213,10 +213,7 @@ pub(crate) fn solve_directly(
         Some(target) => {
             let coverable = BitSet::from_indices(matrix.face_count(), faces.clone());
             let required = Requirement::of_target(target, inspectable.count(), &coverable, areas);
-            let mut row_areas = vec![0.0; unique.len()];
-            for (k, &f) in faces.iter().enumerate() {
-                row_areas[merged_into[k]] += areas[f];
-            }
+            let row_areas = reduce::merged_row_areas(&faces, &merged_into, areas, unique.len());
             let rows = PartialRows {
                 rows: &unique,
                 weights: &weights,

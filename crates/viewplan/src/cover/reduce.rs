@@ -14,6 +14,17 @@ pub fn merge_identical(rows: Vec<BitSet>) -> (Vec<BitSet>, Vec<usize>) {
     (unique, weights)
 }
 
+/// Per merged row of [`merge_identical_indexed`], the summed area of the faces it stands
+/// for: `faces[k]` (a face of the mesh, `areas` per face) became the merged row
+/// `merged_into[k]` of `rows`.
+pub fn merged_row_areas(faces: &[usize], merged_into: &[usize], areas: &[f64], rows: usize) -> Vec<f64> {
+    let mut row_areas = vec![0.0; rows];
+    for (&f, &r) in faces.iter().zip(merged_into) {
+        row_areas[r] += areas[f];
+    }
+    row_areas
+}
+
 /// [`merge_identical`], also giving for each input row the merged row it became.
 pub fn merge_identical_indexed(rows: Vec<BitSet>) -> (Vec<BitSet>, Vec<usize>, Vec<usize>) {
     let mut index: HashMap<BitSet, usize> = HashMap::new();

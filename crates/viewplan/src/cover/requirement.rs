@@ -35,10 +35,9 @@ impl Requirement {
     /// faces' area. `areas` is per face of the mesh.
     pub fn of_target(target: f64, inspectable: usize, coverable: &BitSet, areas: &[f64]) -> Self {
         let t = target.clamp(0.0, 1.0);
-        let area: f64 = coverable.ones().map(|f| areas[f]).sum();
         Requirement {
             faces: super::required_faces(t, inspectable, coverable.count()),
-            area: t * area * (1.0 - AREA_TOLERANCE),
+            area: t * area_of(coverable, areas) * (1.0 - AREA_TOLERANCE),
         }
     }
 

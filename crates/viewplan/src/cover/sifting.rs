@@ -303,10 +303,7 @@ mod tests {
             let areas: Vec<f64> = (0..400)
                 .map(|f| (1 + (f * 7 + seed as usize) % 8) as f64)
                 .collect();
-            let mut row_areas = vec![0.0; rows.len()];
-            for (k, &f) in faces.iter().enumerate() {
-                row_areas[merged_into[k]] += areas[f];
-            }
+            let row_areas = reduce::merged_row_areas(&faces, &merged_into, &areas, rows.len());
             let r = Requirement {
                 faces: faces.len() / 2,
                 area: 0.97 * faces.iter().map(|&f| areas[f]).sum::<f64>(),

@@ -21,8 +21,8 @@ const NEIGHBOURS: usize = 3;
 const ROUNDS: usize = 6;
 
 /// Merges pairs of `chosen` (pool indices) while the cover keeps meeting `required` over the
-/// inspectable faces (by count and by area); new configurations join `pool`. Returns the new cover (sorted) and how
-/// many merges were made. Deterministic for `seed` at any thread count.
+/// inspectable faces (by count and by area); new configurations join `pool`. Returns the new
+/// cover (sorted) and how many merges were made. Deterministic for `seed` at any thread count.
 pub fn merge_pairs(
     scene: &Scene,
     pool: &mut PosePool,

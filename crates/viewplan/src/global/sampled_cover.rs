@@ -18,11 +18,10 @@ const MAX_LP_FACES: usize = 6_000;
 const SAMPLE_MARGIN: f64 = 0.001;
 
 /// The exact partial cover over `active` meeting `required` over the `inspectable` faces
-/// (`areas` per face of the mesh). Where
-/// column generation modelled a sample of the faces (`modelled`), the ILP over all of them is
-/// out of reach too (on the rabbit it did not find a bound in 30 s), so it is solved over the
-/// sample with the target raised by [`SAMPLE_MARGIN`], and kept if it reaches `required`
-/// over all faces. Where it falls short, it is completed greedily over all faces, and kept
+/// (`areas` per face of the mesh). Where column generation modelled a sample of the faces
+/// (`modelled`), the ILP over all of them is out of reach too (on the rabbit it did not find a
+/// bound in 30 s), so it is solved over the sample with the target raised by
+/// [`SAMPLE_MARGIN`], and kept if it reaches `required` over all faces. Where it falls short, it is completed greedily over all faces, and kept
 /// unless greedy over all faces alone needs fewer poses (on the rabbit: the sample's 10
 /// poses missed 104 faces of the requirement, and the greedy cover over all faces took 13).
 /// Neither fallback solves an LP: no bound is claimed over a sample, and the LP over all
