@@ -3,6 +3,8 @@
 //! field, image bounds, incidence, then the same for the projector — and only faces that pass
 //! them cast shadow segments: one to the camera centre, then (if clear) one to the projector
 //! centre, starting at `p_i + ε·n_i` with `ε = 1e-4 ×` the part's bounding-box diagonal.
+//! Here are the columns (`V`'s, eqs. 6–7); the same predicate at single points, for the
+//! feasibility check, scans and reports, is in `point_queries`.
 
 use std::sync::OnceLock;
 
@@ -22,6 +24,8 @@ use crate::bitset::BitSet;
 use crate::geometry::Pose;
 use crate::sensor::Sensor;
 use crate::surface::Surface;
+
+mod point_queries;
 
 /// The visibility predicate for one part and one sensor.
 pub struct Visibility {
@@ -175,66 +179,6 @@ impl Visibility {
                 self.shadow.segment_clear(from, to)
             };
         of_part && !nearby.any_blocks_to(occluders, to)
-    }
-
-    /// The visibility predicate (conditions 1–5) for a point `p` with unit normal `n` on the
-    /// part, from the camera pose `camera_in_object` (`H_O_C`), with cell occluders.
-    pub fn point_visible(
-        &self,
-        p: &Point3<f64>,
-        n: &Vector3<f64>,
-        camera_in_object: &Pose,
-        occluders: &[Occluder],
-    ) -> bool {
-        let reach = n.norm() * self.eps * (1.0 + 1e-9) + 1e-12;
-        let ctx = self.context_within(camera_in_object, occluders, (*p, reach));
-        self.visible_with(&ctx, p, n, NO_CERTIFICATE, NearbyOccluders::ALL)
-    }
-
-    /// The predicate (conditions 1–5) at many points of the part (each within its bounding
-    /// ball: points on its triangles), all from one camera pose: [`point_visible`] with the
-    /// pose's set-up made once. For simulated scans, where each camera pixel's hit on the part
-    /// is such a point.
-    ///
-    /// [`point_visible`]: Self::point_visible
-    pub fn points_visible(
-        &self,
-        points: &[(Point3<f64>, Vector3<f64>)],
-        camera_in_object: &Pose,
-        occluders: &[Occluder],
-    ) -> Vec<bool> {
-        let ctx = self.context(camera_in_object, occluders);
-        points
-            .iter()
-            .map(|(p, n)| self.visible_with(&ctx, p, n, NO_CERTIFICATE, NearbyOccluders::ALL))
-            .collect()
-    }
-
-    /// True when no triangle of the part meets the closed segment `a–b` (exact).
-    pub fn part_segment_clear(&self, a: &Point3<f64>, b: &Point3<f64>) -> bool {
-        self.shadow.segment_clear(a, b)
-    }
-
-    /// The shadow segments' start offset `ε` along a face's normal (design §3, condition 4).
-    pub fn start_offset(&self) -> f64 {
-        self.eps
-    }
-
-    /// The first of `occluders` that blocks face `face`'s shadow segment to the camera or to
-    /// the projector from `camera_in_object` — why a face that faces the sensor is not seen.
-    pub fn blocking_occluder(
-        &self,
-        face: usize,
-        camera_in_object: &Pose,
-        occluders: &[Occluder],
-    ) -> Option<usize> {
-        let ctx = self.context(camera_in_object, &[]);
-        let start = self.centroids[face] + self.normals[face] * self.eps;
-        let mut centres = vec![ctx.camera_centre];
-        centres.extend(ctx.projector.as_ref().map(|d| d.centre));
-        occluders
-            .iter()
-            .position(|o| centres.iter().any(|c| o.blocks(c, &start)))
     }
 
     /// The predicate for one point (with its clear cone), its segments tested one at a time
