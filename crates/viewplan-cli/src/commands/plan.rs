@@ -117,14 +117,10 @@ pub fn run(args: &PlanArgs) -> Result<()> {
             }
         );
     }
-    let lp = match c.working_set {
-        Some(w) if !w.lp_converged => format!("{:.2} (from repaired duals, pricing unfinished)", c.lp_bound),
-        _ => format!("{:.2}", c.lp_bound),
-    };
     println!(
-        "set cover: {:?}, LP bound {lp}, gap {:.2} % (greedy: {} poses){}",
+        "set cover: {:?}, {} (greedy: {} poses){}",
         c.status,
-        100.0 * c.gap,
+        c.bound_summary(),
         c.greedy.len(),
         c.working_set.map_or(String::new(), |w| format!(
             "; the pool sifted to {} poses in {} LP rounds",

@@ -102,10 +102,30 @@ pub struct CoverSolution {
     /// For a pool covered by sifting: its working set (absent otherwise).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub working_set: Option<WorkingSet>,
+    /// For a cover of a part whose faces the global method modelled by a seeded sample of
+    /// this many (a large part; absent otherwise): its ILP ran over the sample. An LP or ILP
+    /// bound over a sample bounds no cover of all faces, so none is given: `lp_bound` and
+    /// `dual_bound` are 0, `gap` is against 0.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sampled_faces: Option<usize>,
     pub seconds: f64,
 }
 
 impl CoverSolution {
+    /// What is known of the optimum, in words: the LP bound and the gap to it, or, for a cover
+    /// over a sample of the faces, that no bound is known.
+    pub fn bound_summary(&self) -> String {
+        match (self.sampled_faces, self.working_set) {
+            (Some(n), _) => format!("over a sample of {n} faces, no bound over all faces"),
+            (None, Some(w)) if !w.lp_converged => format!(
+                "LP bound {:.2} (from repaired duals, pricing unfinished), gap {:.2} %",
+                self.lp_bound,
+                100.0 * self.gap
+            ),
+            _ => format!("LP bound {:.2}, gap {:.2} %", self.lp_bound, 100.0 * self.gap),
+        }
+    }
+
     /// No cover yet (status `Empty`), with the model's sizes.
     fn unsolved(uncoverable: Vec<usize>, rows: usize, unique_rows: usize, reduced_rows: usize) -> Self {
         CoverSolution {
@@ -120,6 +140,7 @@ impl CoverSolution {
             unique_rows,
             reduced_rows,
             working_set: None,
+            sampled_faces: None,
             seconds: 0.0,
         }
     }

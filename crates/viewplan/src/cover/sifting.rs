@@ -171,6 +171,7 @@ fn sift(
             rounds,
             lp_converged: converged,
         }),
+        sampled_faces: None,
         seconds: t0.elapsed().as_secs_f64(),
     }
 }

@@ -21,11 +21,16 @@ const SAMPLE_MARGIN: f64 = 0.001;
 /// (`areas` per face of the mesh). Where column generation modelled a sample of the faces
 /// (`modelled`), the ILP over all of them is out of reach too (on the rabbit it did not find a
 /// bound in 30 s), so it is solved over the sample with the target raised by
-/// [`SAMPLE_MARGIN`], and kept if it reaches `required` over all faces. Where it falls short, it is completed greedily over all faces, and kept
-/// unless greedy over all faces alone needs fewer poses (on the rabbit: the sample's 10
-/// poses missed 104 faces of the requirement, and the greedy cover over all faces took 13).
-/// Neither fallback solves an LP: no bound is claimed over a sample, and the LP over all
-/// faces cost the rabbit 60 s for a number nobody read.
+/// [`SAMPLE_MARGIN`], and kept if it reaches `required` over all faces. Where it falls
+/// short, it is completed greedily over all faces, and kept unless greedy over all faces
+/// alone needs fewer poses (on the rabbit: the sample's 10 poses missed 104 faces of the
+/// requirement, and the greedy cover over all faces took 13).
+///
+/// Over a sample no LP is solved and no bound is given (`CoverSolution::sampled_faces`): a
+/// bound over the sample at the raised target bounds no cover of all faces (the rabbit's plan
+/// had reported one of 7.8 and a gap of 27 % from it), and its LP took 2–6 s of the ILP's
+/// limit — most of the start cover's 3 s. Nor is the LP over all faces solved: it cost the
+/// rabbit 60 s for a number nobody read.
 pub(super) fn exact_cover(
     pool: &PosePool,
     active: &[usize],
@@ -44,33 +49,38 @@ pub(super) fn exact_cover(
         coverage_target: Some((target + SAMPLE_MARGIN).min(1.0)),
         ..*opts
     };
-    let mut sol = cover_over(pool, active, modelled.clone(), areas, &o, true);
-    if !sol.chosen.is_empty() && meets(&sol.chosen) {
-        return sol;
-    }
+    let mut sol = cover_over(pool, active, modelled.clone(), areas, &o, false);
     let greedy_only = CoverOptions {
         exact: false,
         ..*opts
     };
-    let greedy = cover_over(pool, active, inspectable.clone(), areas, &greedy_only, false);
+    let greedy = || cover_over(pool, active, inspectable.clone(), areas, &greedy_only, false);
     if sol.chosen.is_empty() {
-        return greedy;
+        sol = greedy();
+    } else if !meets(&sol.chosen) {
+        let greedy = greedy();
+        let mut completed = cover::greedy_columns(
+            &pool.visibility,
+            active,
+            &sol.chosen,
+            inspectable,
+            areas,
+            required,
+        );
+        completed.sort_unstable();
+        if completed.len() > greedy.chosen.len() || !meets(&completed) {
+            sol = greedy;
+        } else {
+            sol.chosen = completed;
+            sol.status = cover::CoverStatus::SampleCompleted;
+            sol.greedy = greedy.chosen;
+        }
     }
-    let mut completed = cover::greedy_columns(
-        &pool.visibility,
-        active,
-        &sol.chosen,
-        inspectable,
-        areas,
-        required,
-    );
-    completed.sort_unstable();
-    if completed.len() > greedy.chosen.len() || !meets(&completed) {
-        return greedy;
-    }
-    sol.chosen = completed;
-    sol.status = cover::CoverStatus::SampleCompleted;
-    sol.greedy = greedy.chosen;
+    // No bound: whichever cover it is, the sample's LP and ILP bound none of all faces.
+    sol.sampled_faces = Some(modelled.count());
+    sol.lp_bound = 0.0;
+    sol.dual_bound = 0.0;
+    sol.gap = cover::gap(sol.chosen.len(), 0.0);
     sol
 }
 
@@ -124,6 +134,58 @@ pub(super) fn covered(pool: &PosePool, chosen: &[usize], inspectable: &BitSet) -
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::Pose;
+    use crate::refine::PoseOrigin;
+    use rand::{Rng, SeedableRng};
+
+    /// A cover over a sample of the faces meets the requirement over all of them and gives
+    /// no bound; over all faces, the same pool's cover has its LP bound and the gap to it.
+    #[test]
+    fn a_cover_over_a_sample_meets_the_requirement_and_claims_no_bound() {
+        let faces = 400;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let mut pool = PosePool::new(faces);
+        for _ in 0..30 {
+            let seen: Vec<usize> = (0..faces).filter(|_| rng.random_bool(0.2)).collect();
+            let column = BitSet::from_indices(faces, seen);
+            pool.push(Vec::new(), Pose::identity(), PoseOrigin::Sampled, column);
+        }
+        let inspectable = BitSet::from_fn(faces, |_| true);
+        let areas = vec![1.0; faces];
+        let active: Vec<usize> = (0..pool.len()).collect();
+        let coverable = pool.visibility.union_all();
+        let target = 0.9;
+        let required = Requirement::of_target(target, faces, &coverable, &areas);
+        let opts = CoverOptions {
+            coverage_target: Some(target),
+            time_limit: 10.0,
+            ..Default::default()
+        };
+        let modelled = BitSet::from_fn(faces, |f| f % 4 == 0);
+        let sampled = exact_cover(&pool, &active, &inspectable, &modelled, &areas, required, &opts);
+        assert!(required.met_by(&covered(&pool, &sampled.chosen, &inspectable), &areas));
+        assert_eq!(sampled.sampled_faces, Some(100));
+        assert_eq!((sampled.lp_bound, sampled.dual_bound), (0.0, 0.0));
+        assert_eq!(sampled.gap, 1.0, "against the trivial bound");
+        assert!(sampled.bound_summary().contains("no bound"));
+        let whole = exact_cover(
+            &pool,
+            &active,
+            &inspectable,
+            &inspectable,
+            &areas,
+            required,
+            &opts,
+        );
+        assert_eq!(whole.sampled_faces, None);
+        assert!(whole.lp_bound > 1.0 && whole.lp_bound <= whole.chosen.len() as f64 + 1e-9);
+        assert!(whole.bound_summary().starts_with("LP bound"));
+        // The whole ILP is exact: a sample's cover is never smaller than it.
+        assert!(
+            whole.chosen.len() <= sampled.chosen.len()
+                || !matches!(whole.status, cover::CoverStatus::Optimal)
+        );
+    }
 
     #[test]
     fn column_generation_models_a_seeded_sample_of_a_very_large_part() {

@@ -164,7 +164,8 @@ impl PlanDocument {
             "ilp": {
                 "status": c.status, "lp_bound": c.lp_bound, "dual_bound": c.dual_bound, "gap": c.gap,
                 "greedy_size": c.greedy.len(), "rows": c.rows, "unique_rows": c.unique_rows,
-                "reduced_rows": c.reduced_rows, "seconds": c.seconds,
+                "reduced_rows": c.reduced_rows, "sampled_faces": c.sampled_faces,
+                "seconds": c.seconds,
             },
             "objective_evaluations": r.objective_evaluations,
             "global": plan.global,

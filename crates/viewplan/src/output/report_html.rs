@@ -124,7 +124,7 @@ pub fn report_html(plan: &Plan, steps: &[PlanStep], colors: &[[u8; 3]]) -> Strin
             None => "not used".into(),
         }),
         ("faces left uncovered", format!("{uncovered} ({} seen by no pose of the refined set)", c.uncoverable.len())),
-        ("set cover", format!("{:?}, LP bound {:.2}, gap {:.2} %, greedy {} poses, rows {} → {} → {}", c.status, c.lp_bound, 100.0 * c.gap, c.greedy.len(), c.rows, c.unique_rows, c.reduced_rows)),
+        ("set cover", format!("{:?}, {}, greedy {} poses, rows {} → {} → {}", c.status, c.bound_summary(), c.greedy.len(), c.rows, c.unique_rows, c.reduced_rows)),
         ("tour", {
             let (straight, planned, blocked) = plan.moves.counts();
             format!(
