@@ -98,6 +98,9 @@ mod tests {
             half_extents: Vector3::new(0.02, 0.02, 0.002),
         });
         let poses = sphere_poses(centre, 0.5, 12);
+        let points: Vec<(Point3<f64>, Vector3<f64>)> = (0..s.face_count())
+            .map(|f| (s.centroids[f], s.normals[f]))
+            .collect();
         let (mut seen_total, mut hidden_by_plate) = (0, 0);
         for (k, pose) in poses.iter().enumerate() {
             // Every other pose has the plate halfway between the camera and the part.
@@ -111,9 +114,6 @@ mod tests {
                 Vec::new()
             };
             let column = vis.column(pose, &occluders);
-            let points: Vec<(Point3<f64>, Vector3<f64>)> = (0..s.face_count())
-                .map(|f| (s.centroids[f], s.normals[f]))
-                .collect();
             let many = vis.points_visible(&points, pose, &occluders);
             for (f, (p, n)) in points.iter().enumerate() {
                 let one = vis.point_visible(p, n, pose, &occluders);
