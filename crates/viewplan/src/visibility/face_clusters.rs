@@ -71,6 +71,33 @@ impl FaceCluster {
         }
         self.axis.dot(&v) < cos_sum * (d2 - r * r).sqrt() - sin_sum * r
     }
+
+    /// True only when every face of the cluster sees the point `eye` (outside the cluster's
+    /// ball) within the incidence limit (condition 3 holds for each). The other side of
+    /// [`faces_away_from`](Self::faces_away_from)'s bound: `∠(n, eye − p) ≤ ∠(axis, eye − c)
+    /// + spread + asin(r/d)`, so it asks `∠(axis, v) < A − asin(r/d)` with `A = θ_max −`
+    /// the spread and the margin, i.e. (the cosine of the difference, both angles in
+    /// `[0, π/2)`) `axis·v > cos A·√(d² − r²) + sin A·r`.
+    pub fn faces_toward(&self, eye: &Point3<f64>, limit: &IncidenceLimit) -> bool {
+        let v = eye - self.centre;
+        let d2 = v.norm_squared();
+        let r = self.radius;
+        if d2.is_nan() || d2.sqrt() <= r * (1.0 + 1e-9) || self.spread >= std::f64::consts::PI {
+            return false;
+        }
+        let a = limit.angle - self.widened;
+        if !(a > 0.0 && a < std::f64::consts::FRAC_PI_2) {
+            return false;
+        }
+        let (cos_w, sin_w) = self.widened_cos_sin;
+        let cos_a = limit.cos * cos_w + limit.sin * sin_w;
+        let sin_a = limit.sin * cos_w - limit.cos * sin_w;
+        // `asin(r/d) ≥ A`: some direction from the ball may be as far from the axis as `A`.
+        if r * r >= sin_a * sin_a * d2 {
+            return false;
+        }
+        self.axis.dot(&v) > cos_a * (d2 - r * r).sqrt() + sin_a * r
+    }
 }
 
 /// The margin (radians) of the clusters' incidence bounds over what the per-face test
@@ -259,6 +286,77 @@ mod tests {
             }
         }
         assert!(culled > 500, "clusters are culled: {culled}");
+        assert!(agreed > 5000, "{agreed} verdicts compared");
+    }
+
+    #[test]
+    fn a_cluster_facing_the_eye_holds_only_faces_within_the_incidence_limit() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(6);
+        let limit = 60f64.to_radians();
+        let (mut settled, mut agreed) = (0, 0);
+        for _ in 0..300 {
+            // A patch of faces around the +z normal, spread up to ~30°, seen from above.
+            let spread = rng.random_range(0.0..0.5);
+            let n = 40;
+            let centroids: Vec<Point3<f64>> = (0..n)
+                .map(|_| {
+                    Point3::new(
+                        rng.random_range(-0.01..0.01),
+                        rng.random_range(-0.01..0.01),
+                        rng.random_range(-0.01..0.01),
+                    )
+                })
+                .collect();
+            let normals: Vec<Vector3<f64>> = (0..n)
+                .map(|_| {
+                    (Vector3::z()
+                        + spread
+                            * Vector3::<f64>::new(
+                                rng.random_range(-1.0..1.0),
+                                rng.random_range(-1.0..1.0),
+                                rng.random_range(-1.0..1.0),
+                            ))
+                    .normalize()
+                })
+                .collect();
+            let order: Vec<u32> = (0..n as u32).collect();
+            let clusters = FaceClusters::new(&order, &centroids, &normals);
+            for _ in 0..20 {
+                let eye = Point3::new(
+                    rng.random_range(-0.5..0.5),
+                    rng.random_range(-0.5..0.5),
+                    rng.random_range(-0.1..0.5),
+                );
+                for c in clusters.clusters() {
+                    let toward = c.faces_toward(&eye, &IncidenceLimit::new(limit));
+                    assert!(!(toward && c.faces_away_from(&eye, &IncidenceLimit::new(limit))));
+                    // The angles' own test, `∠(axis, v) + spread + asin(r/d)` against the
+                    // limit less the margin: the same verdict wherever it is not within 1e-9.
+                    let v = eye - c.centre;
+                    let d = v.norm();
+                    if d > c.radius * (1.0 + 1e-9) {
+                        let tilt = (c.axis.dot(&v) / d).clamp(-1.0, 1.0).acos();
+                        let room = limit - ANGLE_MARGIN - c.spread - (c.radius / d).asin() - tilt;
+                        if room.abs() > 1e-9 {
+                            assert_eq!(toward, room > 0.0, "room {room}");
+                            agreed += 1;
+                        }
+                    }
+                    if !toward {
+                        continue;
+                    }
+                    settled += 1;
+                    for s in clusters.samples(c) {
+                        let u = eye - s.centroid;
+                        assert!(
+                            s.normal.dot(&u) >= limit.cos() * u.norm(),
+                            "a settled face is beyond the limit"
+                        );
+                    }
+                }
+            }
+        }
+        assert!(settled > 500, "clusters are settled: {settled}");
         assert!(agreed > 5000, "{agreed} verdicts compared");
     }
 

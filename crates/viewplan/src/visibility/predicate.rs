@@ -27,6 +27,24 @@ use crate::surface::Surface;
 
 mod point_queries;
 
+/// Which of conditions 1–3 a face's cluster settles for all its faces at one pose (both
+/// devices), so that its faces skip those tests.
+#[derive(Clone, Copy)]
+struct Settled {
+    /// Conditions 1–2: inside both viewing cones.
+    framed: bool,
+    /// Condition 3: within the incidence limit of both centres.
+    facing: bool,
+}
+
+impl Settled {
+    /// Nothing known: every test is made.
+    const NOTHING: Settled = Settled {
+        framed: false,
+        facing: false,
+    };
+}
+
 /// The visibility predicate for one part and one sensor.
 pub struct Visibility {
     /// The part's triangles for the exact shadow-segment test (condition 4).
@@ -114,21 +132,24 @@ impl Visibility {
     }
 
     /// Conditions 1–3 for one device (camera or projector) at pose `device_in_object`
-    /// (`world_to_device` is its inverse), without occlusion.
+    /// (`world_to_device` is its inverse), without occlusion; the conditions `settled` holds
+    /// for the face's whole cluster are not computed again.
     #[inline]
     fn in_cone(
         &self,
         cone: &ViewCone,
         world_to_device: &Pose,
         centre: &Point3<f64>,
-        p: &Point3<f64>,
-        n: &Vector3<f64>,
+        (p, n): (&Point3<f64>, &Vector3<f64>),
+        settled: Settled,
     ) -> bool {
-        if !cone.admits(&(world_to_device * p)) {
+        if !settled.framed && !cone.admits(&(world_to_device * p)) {
             return false;
         }
-        let u = centre - p;
-        n.dot(&u) >= self.max_incidence.cos() * u.norm()
+        settled.facing || {
+            let u = centre - p;
+            n.dot(&u) >= self.max_incidence.cos() * u.norm()
+        }
     }
 
     /// True only when conditions 1–3 fail for every face of `cluster`, for the camera or for
@@ -145,14 +166,36 @@ impl Visibility {
             }
     }
 
+    /// What holds for every face of `cluster`, for the camera and for the projector: its ball
+    /// wholly inside both viewing cones (conditions 1–2), and every face turned towards both
+    /// centres within the limit (condition 3). Conservative like
+    /// [`cluster_out_of_view`](Self::cluster_out_of_view), so each per-face test it settles
+    /// would have passed. On the rabbit's refinement nearly every cluster in view is framed,
+    /// a sixth face both centres within the limit.
+    fn settled_for(&self, ctx: &PoseContext, cluster: &FaceCluster) -> Settled {
+        let framed = |cone: &ViewCone, to_device: &Pose| {
+            cone.holds_ball(&(to_device * cluster.centre), cluster.radius)
+        };
+        let facing = |centre: &Point3<f64>| cluster.faces_toward(centre, &self.max_incidence);
+        let (camera, projector) = (
+            &ctx.to_camera,
+            self.projector.as_ref().zip(ctx.projector.as_ref()),
+        );
+        Settled {
+            framed: framed(&self.camera, camera)
+                && projector.is_none_or(|((cone, _), d)| framed(cone, &d.to_device)),
+            facing: facing(&ctx.camera_centre) && projector.is_none_or(|(_, d)| facing(&d.centre)),
+        }
+    }
+
     /// Conditions 1–3 for the camera and the projector.
     #[inline]
-    fn in_cones(&self, ctx: &PoseContext, p: &Point3<f64>, n: &Vector3<f64>) -> bool {
-        if !self.in_cone(&self.camera, &ctx.to_camera, &ctx.camera_centre, p, n) {
+    fn in_cones(&self, ctx: &PoseContext, face: (&Point3<f64>, &Vector3<f64>), settled: Settled) -> bool {
+        if !self.in_cone(&self.camera, &ctx.to_camera, &ctx.camera_centre, face, settled) {
             return false;
         }
         match (&self.projector, &ctx.projector) {
-            (Some((cone, _)), Some(d)) => self.in_cone(cone, &d.to_device, &d.centre, p, n),
+            (Some((cone, _)), Some(d)) => self.in_cone(cone, &d.to_device, &d.centre, face, settled),
             _ => true,
         }
     }
@@ -191,8 +234,9 @@ impl Visibility {
         n: &Vector3<f64>,
         cone: ClearCone,
         nearby: NearbyOccluders,
+        settled: Settled,
     ) -> bool {
-        if !self.in_cones(ctx, p, n) {
+        if !self.in_cones(ctx, (p, n), settled) {
             return false;
         }
         let start = p + n * self.eps;
@@ -235,6 +279,7 @@ impl Visibility {
                 &self.normals[i],
                 NO_CERTIFICATE,
                 NearbyOccluders::ALL,
+                Settled::NOTHING,
             )
         })
     }
@@ -259,9 +304,10 @@ impl Visibility {
                             .unzip()
                     });
                 let nearby = self.nearby_occluders(ctx, c);
+                let settled = self.settled_for(ctx, c);
                 samples.iter().enumerate().filter_map(move |(j, s)| {
                     let cone = cones.map_or(NO_CERTIFICATE, |c| c[j]);
-                    self.visible_with(ctx, &s.centroid, &s.normal, cone, nearby)
+                    self.visible_with(ctx, &s.centroid, &s.normal, cone, nearby, settled)
                         .then_some(s.face as usize)
                 })
             })
@@ -511,7 +557,7 @@ mod tests {
         centres.extend(ctx.projector.as_ref().map(|d| d.centre));
         (0..s.face_count())
             .filter(|&i| {
-                vis.in_cones(&ctx, &s.centroids[i], &s.normals[i]) && {
+                vis.in_cones(&ctx, (&s.centroids[i], &s.normals[i]), Settled::NOTHING) && {
                     let start = p3(&(s.centroids[i] + s.normals[i] * vis.eps));
                     centres
                         .iter()
@@ -543,7 +589,7 @@ mod tests {
                 assert_eq!(vis.visible_among(&all, pose, &[]), want, "{name}: per segment");
                 let ctx = vis.context(pose, &[]);
                 let in_cones = (0..s.face_count())
-                    .filter(|&i| vis.in_cones(&ctx, &s.centroids[i], &s.normals[i]))
+                    .filter(|&i| vis.in_cones(&ctx, (&s.centroids[i], &s.normals[i]), Settled::NOTHING))
                     .count();
                 occluded += in_cones - want.len();
             }
@@ -598,7 +644,7 @@ mod tests {
             let mut by_part = 0;
             let want: Vec<usize> = (0..s.face_count())
                 .filter(|&i| {
-                    if !vis.in_cones(&ctx, &s.centroids[i], &s.normals[i]) {
+                    if !vis.in_cones(&ctx, (&s.centroids[i], &s.normals[i]), Settled::NOTHING) {
                         return false;
                     }
                     let start = s.centroids[i] + s.normals[i] * vis.eps;

@@ -47,6 +47,21 @@ impl ViewCone {
         let side = |c: f64, t: f64| (c.abs() - t * q.z) / (1.0 + t * t).sqrt() > r;
         (self.tan_x.is_finite() && side(q.x, self.tan_x)) || (self.tan_y.is_finite() && side(q.y, self.tan_y))
     }
+
+    /// True only when every point of the ball of centre `q` (device frame) and radius `r` is
+    /// admitted: the whole ball lies within the depth limits and inside the four image
+    /// borders. Conservative by the same margin as [`excludes_ball`](Self::excludes_ball), so
+    /// a point of the ball that [`admits`](Self::admits) computes on is admitted.
+    pub fn holds_ball(&self, q: &Point3<f64>, r: f64) -> bool {
+        let r = r + 1e-9 * (1.0 + q.coords.norm() + r);
+        if !(q.z - r >= self.near && q.z + r <= self.far && q.z - r > 0.0) {
+            return false;
+        }
+        // Signed distances inside the four side planes `±x = tan·z`, `±y = tan·z`; an
+        // infinite `tan` (a full angle of 180° or more) bounds nothing on that side.
+        let inside = |c: f64, t: f64| !t.is_finite() || (t * q.z - c.abs()) / (1.0 + t * t).sqrt() > r;
+        inside(q.x, self.tan_x) && inside(q.y, self.tan_y)
+    }
 }
 
 #[cfg(test)]
@@ -91,5 +106,55 @@ mod tests {
         let x = 0.5 * (20f64.to_radians().tan());
         assert!(cone.excludes_ball(&Point3::new(x + 0.05, 0.0, 0.5), 0.02));
         assert!(!cone.excludes_ball(&Point3::new(x + 0.01, 0.0, 0.5), 0.02));
+    }
+
+    #[test]
+    fn a_held_ball_holds_only_admitted_points() {
+        let cone = ViewCone::new([40f64.to_radians(), 25f64.to_radians()], 0.35, 0.7);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
+        let (mut held, mut tested) = (0, 0);
+        for _ in 0..4000 {
+            let q = Point3::new(
+                rng.random_range(-0.3..0.3),
+                rng.random_range(-0.2..0.2),
+                rng.random_range(0.2..0.9),
+            );
+            let r = rng.random_range(0.0..0.1);
+            if !cone.holds_ball(&q, r) {
+                continue;
+            }
+            held += 1;
+            assert!(!cone.excludes_ball(&q, r));
+            // Points inside the ball and on its sphere.
+            for _ in 0..50 {
+                let d = nalgebra::Vector3::new(
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-1.0..1.0),
+                );
+                if d.norm() > 1.0 || d.norm() < 1e-3 {
+                    continue;
+                }
+                for p in [q + d * r, q + d.normalize() * r] {
+                    assert!(cone.admits(&p), "{p} of the ball ({q}, {r}) is not admitted");
+                    tested += 1;
+                }
+            }
+        }
+        assert!(
+            held > 200 && tested > 10_000,
+            "{held} balls held, {tested} points"
+        );
+        // Just inside the near and far planes and the +x border; a hair beyond each.
+        let x = 0.5 * (20f64.to_radians().tan());
+        let across = 0.02 * (1.0 + 20f64.to_radians().tan().powi(2)).sqrt();
+        assert!(cone.holds_ball(&Point3::new(0.0, 0.0, 0.371), 0.02));
+        assert!(!cone.holds_ball(&Point3::new(0.0, 0.0, 0.369), 0.02));
+        assert!(cone.holds_ball(&Point3::new(0.0, 0.0, 0.679), 0.02));
+        assert!(!cone.holds_ball(&Point3::new(0.0, 0.0, 0.681), 0.02));
+        assert!(cone.holds_ball(&Point3::new(x - across - 1e-4, 0.0, 0.5), 0.02));
+        assert!(!cone.holds_ball(&Point3::new(x - across + 1e-4, 0.0, 0.5), 0.02));
+        // A NaN holds nothing.
+        assert!(!cone.holds_ball(&Point3::new(f64::NAN, 0.0, 0.5), 0.01));
     }
 }

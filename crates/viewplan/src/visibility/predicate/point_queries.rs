@@ -7,7 +7,7 @@
 
 use nalgebra::{Point3, Vector3};
 
-use super::Visibility;
+use super::{Settled, Visibility};
 use crate::geometry::Pose;
 use crate::visibility::clear_cones::NO_CERTIFICATE;
 use crate::visibility::occluder::Occluder;
@@ -25,7 +25,7 @@ impl Visibility {
     ) -> bool {
         let reach = n.norm() * self.eps * (1.0 + 1e-9) + 1e-12;
         let ctx = self.context_within(camera_in_object, occluders, (*p, reach));
-        self.visible_with(&ctx, p, n, NO_CERTIFICATE, NearbyOccluders::ALL)
+        self.visible_with(&ctx, p, n, NO_CERTIFICATE, NearbyOccluders::ALL, Settled::NOTHING)
     }
 
     /// The predicate (conditions 1–5) at many points of the part (each within its bounding
@@ -43,7 +43,9 @@ impl Visibility {
         let ctx = self.context(camera_in_object, occluders);
         points
             .iter()
-            .map(|(p, n)| self.visible_with(&ctx, p, n, NO_CERTIFICATE, NearbyOccluders::ALL))
+            .map(|(p, n)| {
+                self.visible_with(&ctx, p, n, NO_CERTIFICATE, NearbyOccluders::ALL, Settled::NOTHING)
+            })
             .collect()
     }
 
