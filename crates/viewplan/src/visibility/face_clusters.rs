@@ -2,8 +2,11 @@
 //! once. A column (eq. 7) tests every face against conditions 1–3 of design §3 before any
 //! shadow segment; for a cluster that lies wholly outside the depth of field or the image, or
 //! whose every face is turned more than `θ_max` away from the device, those tests all fail and
-//! are skipped. The cluster tests are conservative by a margin far above the rounding of the
-//! per-face tests, so a column is the same bit for bit with and without them.
+//! are skipped; the other way round, where the ball lies wholly inside the image and the
+//! depth of field, or every face is turned within `θ_max` of the device, those tests all pass
+//! and are skipped too (`faces_toward`, `ViewCone::holds_ball`). The cluster tests are
+//! conservative by a margin far above the rounding of the per-face tests, so a column is the
+//! same bit for bit with and without them.
 //!
 //! Keeping the faces' centroids and normals in leaf order also makes a column read them from
 //! consecutive memory (in face order they were a cache miss each).
