@@ -216,6 +216,35 @@ mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
 
+    /// 40 faces with centroids within 1 cm of the origin and unit normals about `base`
+    /// (perturbed by up to `spread` per component before normalising).
+    fn random_patch(rng: &mut rand_chacha::ChaCha8Rng, base: Vector3<f64>, spread: f64) -> FaceClusters {
+        let n = 40;
+        let centroids: Vec<Point3<f64>> = (0..n)
+            .map(|_| {
+                Point3::new(
+                    rng.random_range(-0.01..0.01),
+                    rng.random_range(-0.01..0.01),
+                    rng.random_range(-0.01..0.01),
+                )
+            })
+            .collect();
+        let normals: Vec<Vector3<f64>> = (0..n)
+            .map(|_| {
+                (base
+                    + spread
+                        * Vector3::<f64>::new(
+                            rng.random_range(-1.0..1.0),
+                            rng.random_range(-1.0..1.0),
+                            rng.random_range(-1.0..1.0),
+                        ))
+                .normalize()
+            })
+            .collect();
+        let order: Vec<u32> = (0..n as u32).collect();
+        FaceClusters::new(&order, &centroids, &normals)
+    }
+
     #[test]
     fn a_cluster_facing_away_holds_no_face_within_the_incidence_limit() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
@@ -230,30 +259,7 @@ mod tests {
             )
             .normalize();
             let spread = rng.random_range(0.0..0.7);
-            let n = 40;
-            let centroids: Vec<Point3<f64>> = (0..n)
-                .map(|_| {
-                    Point3::new(
-                        rng.random_range(-0.01..0.01),
-                        rng.random_range(-0.01..0.01),
-                        rng.random_range(-0.01..0.01),
-                    )
-                })
-                .collect();
-            let normals: Vec<Vector3<f64>> = (0..n)
-                .map(|_| {
-                    (base
-                        + spread
-                            * Vector3::<f64>::new(
-                                rng.random_range(-1.0..1.0),
-                                rng.random_range(-1.0..1.0),
-                                rng.random_range(-1.0..1.0),
-                            ))
-                    .normalize()
-                })
-                .collect();
-            let order: Vec<u32> = (0..n as u32).collect();
-            let clusters = FaceClusters::new(&order, &centroids, &normals);
+            let clusters = random_patch(&mut rng, base, spread);
             for _ in 0..20 {
                 let eye = Point3::new(
                     rng.random_range(-0.5..0.5),
@@ -300,30 +306,7 @@ mod tests {
         for _ in 0..300 {
             // A patch of faces around the +z normal, spread up to ~30°, seen from above.
             let spread = rng.random_range(0.0..0.5);
-            let n = 40;
-            let centroids: Vec<Point3<f64>> = (0..n)
-                .map(|_| {
-                    Point3::new(
-                        rng.random_range(-0.01..0.01),
-                        rng.random_range(-0.01..0.01),
-                        rng.random_range(-0.01..0.01),
-                    )
-                })
-                .collect();
-            let normals: Vec<Vector3<f64>> = (0..n)
-                .map(|_| {
-                    (Vector3::z()
-                        + spread
-                            * Vector3::<f64>::new(
-                                rng.random_range(-1.0..1.0),
-                                rng.random_range(-1.0..1.0),
-                                rng.random_range(-1.0..1.0),
-                            ))
-                    .normalize()
-                })
-                .collect();
-            let order: Vec<u32> = (0..n as u32).collect();
-            let clusters = FaceClusters::new(&order, &centroids, &normals);
+            let clusters = random_patch(&mut rng, Vector3::z(), spread);
             for _ in 0..20 {
                 let eye = Point3::new(
                     rng.random_range(-0.5..0.5),
