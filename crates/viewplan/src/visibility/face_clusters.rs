@@ -46,6 +46,16 @@ pub struct FaceCluster {
 }
 
 impl FaceCluster {
+    /// `v = eye − c` and `d² = |v|²`, where both incidence bounds below apply: the eye
+    /// outside the cluster's ball and the normals unit (their spread under `π`).
+    fn sight_of(&self, eye: &Point3<f64>) -> Option<(Vector3<f64>, f64)> {
+        let v = eye - self.centre;
+        let d2 = v.norm_squared();
+        let usable =
+            !d2.is_nan() && d2.sqrt() > self.radius * (1.0 + 1e-9) && self.spread < std::f64::consts::PI;
+        usable.then_some((v, d2))
+    }
+
     /// True only when every face of the cluster sees the point `eye` (outside the cluster's
     /// ball) at an incidence above the limit (condition 3: `∠(n, eye − p) ≤ θ_max`). By the
     /// triangle inequality of angles, `∠(n, eye − p) ≥ ∠(axis, eye − c) − spread − asin(r /
@@ -55,12 +65,10 @@ impl FaceCluster {
     /// sum): no acos or asin per cluster and pose, which were a twentieth of a refinement's
     /// evaluation.
     pub fn faces_away_from(&self, eye: &Point3<f64>, limit: &IncidenceLimit) -> bool {
-        let v = eye - self.centre;
-        let d2 = v.norm_squared();
-        let r = self.radius;
-        if d2.is_nan() || d2.sqrt() <= r * (1.0 + 1e-9) || self.spread >= std::f64::consts::PI {
+        let Some((v, d2)) = self.sight_of(eye) else {
             return false;
-        }
+        };
+        let r = self.radius;
         let sum = self.widened + limit.angle;
         if sum >= std::f64::consts::PI {
             return false;
@@ -82,12 +90,10 @@ impl FaceCluster {
     /// the spread and the margin, i.e. (the cosine of the difference, both angles in
     /// `[0, π/2)`) `axis·v > cos A·√(d² − r²) + sin A·r`.
     pub fn faces_toward(&self, eye: &Point3<f64>, limit: &IncidenceLimit) -> bool {
-        let v = eye - self.centre;
-        let d2 = v.norm_squared();
-        let r = self.radius;
-        if d2.is_nan() || d2.sqrt() <= r * (1.0 + 1e-9) || self.spread >= std::f64::consts::PI {
+        let Some((v, d2)) = self.sight_of(eye) else {
             return false;
-        }
+        };
+        let r = self.radius;
         let a = limit.angle - self.widened;
         if !(a > 0.0 && a < std::f64::consts::FRAC_PI_2) {
             return false;

@@ -152,39 +152,37 @@ impl Visibility {
         }
     }
 
-    /// True only when conditions 1–3 fail for every face of `cluster`, for the camera or for
-    /// the projector (see `face_clusters`).
-    fn cluster_out_of_view(&self, ctx: &PoseContext, cluster: &FaceCluster) -> bool {
-        let out = |cone: &ViewCone, to_device: &Pose, centre: &Point3<f64>| {
-            cone.excludes_ball(&(to_device * cluster.centre), cluster.radius)
-                || cluster.faces_away_from(centre, &self.max_incidence)
-        };
-        out(&self.camera, &ctx.to_camera, &ctx.camera_centre)
-            || match (&self.projector, &ctx.projector) {
-                (Some((cone, _)), Some(d)) => out(cone, &d.to_device, &d.centre),
-                _ => false,
+    /// What `cluster`'s bounds tell of conditions 1–3 at this pose (see `face_clusters`):
+    /// `None` when they fail for every face, for the camera or for the projector; else which
+    /// of them hold for every face — its ball wholly inside both viewing cones (conditions
+    /// 1–2), every face turned towards both centres within the limit (condition 3). Each
+    /// device's frame gets the cluster's centre once for both questions. The bounds are
+    /// conservative by margins far above the per-face tests' rounding, so a cluster culled
+    /// or a test settled is what the per-face tests would have found. On the rabbit's
+    /// refinement nearly every cluster in view is framed, a sixth face both centres within
+    /// the limit.
+    fn cluster_view(&self, ctx: &PoseContext, cluster: &FaceCluster) -> Option<Settled> {
+        let limit = &self.max_incidence;
+        let device = |cone: &ViewCone, to_device: &Pose, centre: &Point3<f64>| {
+            let q = to_device * cluster.centre;
+            if cone.excludes_ball(&q, cluster.radius) || cluster.faces_away_from(centre, limit) {
+                return None;
             }
-    }
-
-    /// What holds for every face of `cluster`, for the camera and for the projector: its ball
-    /// wholly inside both viewing cones (conditions 1–2), and every face turned towards both
-    /// centres within the limit (condition 3). Conservative like
-    /// [`cluster_out_of_view`](Self::cluster_out_of_view), so each per-face test it settles
-    /// would have passed. On the rabbit's refinement nearly every cluster in view is framed,
-    /// a sixth face both centres within the limit.
-    fn settled_for(&self, ctx: &PoseContext, cluster: &FaceCluster) -> Settled {
-        let framed = |cone: &ViewCone, to_device: &Pose| {
-            cone.holds_ball(&(to_device * cluster.centre), cluster.radius)
+            Some(Settled {
+                framed: cone.holds_ball(&q, cluster.radius),
+                facing: cluster.faces_toward(centre, limit),
+            })
         };
-        let facing = |centre: &Point3<f64>| cluster.faces_toward(centre, &self.max_incidence);
-        let (camera, projector) = (
-            &ctx.to_camera,
-            self.projector.as_ref().zip(ctx.projector.as_ref()),
-        );
-        Settled {
-            framed: framed(&self.camera, camera)
-                && projector.is_none_or(|((cone, _), d)| framed(cone, &d.to_device)),
-            facing: facing(&ctx.camera_centre) && projector.is_none_or(|(_, d)| facing(&d.centre)),
+        let camera = device(&self.camera, &ctx.to_camera, &ctx.camera_centre)?;
+        match (&self.projector, &ctx.projector) {
+            (Some((cone, _)), Some(d)) => {
+                let projector = device(cone, &d.to_device, &d.centre)?;
+                Some(Settled {
+                    framed: camera.framed && projector.framed,
+                    facing: camera.facing && projector.facing,
+                })
+            }
+            _ => Some(camera),
         }
     }
 
@@ -292,8 +290,8 @@ impl Visibility {
     ) -> impl Iterator<Item = usize> + 'a {
         clusters
             .iter()
-            .filter(move |c| !self.cluster_out_of_view(ctx, c))
-            .flat_map(move |c| {
+            .filter_map(move |c| Some((c, self.cluster_view(ctx, c)?)))
+            .flat_map(move |(c, settled)| {
                 let samples = self.clusters.samples(c);
                 let cones = self
                     .clear_cones
@@ -304,7 +302,6 @@ impl Visibility {
                             .unzip()
                     });
                 let nearby = self.nearby_occluders(ctx, c);
-                let settled = self.settled_for(ctx, c);
                 samples.iter().enumerate().filter_map(move |(j, s)| {
                     let cone = cones.map_or(NO_CERTIFICATE, |c| c[j]);
                     self.visible_with(ctx, &s.centroid, &s.normal, cone, nearby, settled)

@@ -39,13 +39,12 @@ impl ViewCone {
     /// by a margin far above the rounding of [`admits`](Self::admits), so culling a ball never
     /// drops a point that `admits` would keep.
     pub fn excludes_ball(&self, q: &Point3<f64>, r: f64) -> bool {
-        let r = r + 1e-9 * (1.0 + q.coords.norm() + r);
+        let r = with_margin(q, r);
         if q.z + r < self.near || q.z - r > self.far || q.z + r <= 0.0 {
             return true;
         }
-        // Signed distances to the four side planes `±x = tan·z`, `±y = tan·z`.
-        let side = |c: f64, t: f64| (c.abs() - t * q.z) / (1.0 + t * t).sqrt() > r;
-        (self.tan_x.is_finite() && side(q.x, self.tan_x)) || (self.tan_y.is_finite() && side(q.y, self.tan_y))
+        let side = |c: f64, t: f64| t.is_finite() && beyond_side(c, t, q.z) > r;
+        side(q.x, self.tan_x) || side(q.y, self.tan_y)
     }
 
     /// True only when every point of the ball of centre `q` (device frame) and radius `r` is
@@ -53,15 +52,26 @@ impl ViewCone {
     /// borders. Conservative by the same margin as [`excludes_ball`](Self::excludes_ball), so
     /// a point of the ball that [`admits`](Self::admits) computes on is admitted.
     pub fn holds_ball(&self, q: &Point3<f64>, r: f64) -> bool {
-        let r = r + 1e-9 * (1.0 + q.coords.norm() + r);
+        let r = with_margin(q, r);
         if !(q.z - r >= self.near && q.z + r <= self.far && q.z - r > 0.0) {
             return false;
         }
-        // Signed distances inside the four side planes `±x = tan·z`, `±y = tan·z`; an
-        // infinite `tan` (a full angle of 180° or more) bounds nothing on that side.
-        let inside = |c: f64, t: f64| !t.is_finite() || (t * q.z - c.abs()) / (1.0 + t * t).sqrt() > r;
+        // An infinite `tan` (a full angle of 180° or more) bounds nothing on that side.
+        let inside = |c: f64, t: f64| !t.is_finite() || -beyond_side(c, t, q.z) > r;
         inside(q.x, self.tan_x) && inside(q.y, self.tan_y)
     }
+}
+
+/// A ball's radius `r` about `q` grown by the margin of both ball tests, far above the
+/// rounding of [`ViewCone::admits`].
+fn with_margin(q: &Point3<f64>, r: f64) -> f64 {
+    r + 1e-9 * (1.0 + q.coords.norm() + r)
+}
+
+/// The signed distance of the point `(c, z)` beyond the side plane `|c| = t·z` of one image
+/// axis (negative inside the image).
+fn beyond_side(c: f64, t: f64, z: f64) -> f64 {
+    (c.abs() - t * z) / (1.0 + t * t).sqrt()
 }
 
 #[cfg(test)]
